@@ -1,0 +1,82 @@
+"""What every reader returns: gait records on the canonical skeleton, and a report of what was skipped.
+
+numpy only. A record is one gait (or one track) of one person; variable length.
+"""
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+UNKNOWN_EMOTION = -1
+
+
+class DataError(ValueError):
+    """A file or an entry in it cannot be used. The message names the file and the place."""
+
+    def __init__(self, path: str, where: str, problem: str):
+        self.path, self.where, self.problem = str(path), str(where), str(problem)
+        super().__init__(f"{self.path}: {self.where}: {self.problem}" if where else f"{self.path}: {self.problem}")
+
+
+@dataclass
+class GaitRecord:
+    key: str                         # unique within a dataset, e.g. the HDF5 key or file stem
+    gait: np.ndarray                 # (T, 16, C) float32
+    mask: np.ndarray | None = None   # (T, 16) bool, True where observed; None = all observed
+    emotion: int = UNKNOWN_EMOTION   # index into skeleton.EMOTIONS, -1 where unlabelled
+    fps: float = 30.0
+    subject: str = ""                # grouping ids for leak-free splits; "" = use the key
+    sequence: str = ""
+    source: str = ""                 # file it came from
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def num_frames(self) -> int:
+        return int(self.gait.shape[0])
+
+
+@dataclass
+class Skip:
+    path: str
+    where: str
+    reason: str
+
+
+@dataclass
+class ReadResult:
+    """Records plus everything that was skipped and why (never a silent drop)."""
+    records: list[GaitRecord]
+    skipped: list[Skip] = field(default_factory=list)
+
+    def summary(self) -> dict:
+        reasons: dict[str, int] = {}
+        for s in self.skipped:
+            reasons[s.reason] = reasons.get(s.reason, 0) + 1
+        return {"records": len(self.records), "skipped": len(self.skipped), "skipped_by_reason": reasons}
+
+    def log_summary(self, name: str) -> None:
+        s = self.summary()
+        if s["skipped"]:
+            log.warning("%s: kept %d records, skipped %d: %s", name, s["records"], s["skipped"], s["skipped_by_reason"])
+        else:
+            log.info("%s: %d records", name, s["records"])
+
+
+def check_gait(gait: np.ndarray, path: str, where: str, channels: int = 3) -> np.ndarray:
+    """Validate one gait array and return it as float32 ``(T, 16, C)``; raise DataError otherwise."""
+    a = np.asarray(gait)
+    if a.ndim != 3 or a.shape[1] != 16 or a.shape[2] != channels:
+        raise DataError(path, where, f"expected shape (T, 16, {channels}), got {a.shape}")
+    if a.shape[0] < 1:
+        raise DataError(path, where, "gait has no frames")
+    if not np.issubdtype(a.dtype, np.number):
+        raise DataError(path, where, f"non-numeric dtype {a.dtype}")
+    bad = ~np.isfinite(a)
+    if bad.any():
+        t, j, _ = np.argwhere(bad)[0]
+        raise DataError(path, where, f"{int(bad.sum())} non-finite coordinates (first at frame {t}, joint {j})")
+    return a.astype(np.float32)

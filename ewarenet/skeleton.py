@@ -1,0 +1,168 @@
+"""The canonical 16-joint skeleton (the Emotion-Gait order of ProxEmo and STEP) and its geometry.
+
+Every dataset is mapped onto this layout; gaits are ``(..., T, 16, C)`` arrays with y up.
+Facing convention (EWalk's): a subject at heading 0 faces -z with its left side at -x.
+A heading or view angle ``a`` (degrees) is a rotation by ``a`` about +y (right-hand rule,
+counter-clockwise seen from above): the canonical forward (0, 0, -1) turns to (-sin a, 0, -cos a).
+
+numpy only: readers and the synthetic walkers use this module without importing torch.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+JOINTS: tuple[str, ...] = (
+    "root", "spine", "neck", "head",
+    "left_shoulder", "left_elbow", "left_hand",
+    "right_shoulder", "right_elbow", "right_hand",
+    "left_hip", "left_knee", "left_foot",
+    "right_hip", "right_knee", "right_foot",
+)
+NUM_JOINTS = len(JOINTS)
+JOINT_INDEX = {name: i for i, name in enumerate(JOINTS)}
+PARENTS: tuple[int, ...] = (-1, 0, 1, 2, 2, 4, 5, 2, 7, 8, 0, 10, 11, 0, 13, 14)
+BONES: tuple[tuple[int, int], ...] = tuple((c, p) for c, p in enumerate(PARENTS) if p >= 0)
+MIRROR_PAIRS: tuple[tuple[int, int], ...] = ((4, 7), (5, 8), (6, 9), (10, 13), (11, 14), (12, 15))
+# index permutation that swaps left and right (use with a reflection x -> -x)
+MIRROR_PERMUTATION: tuple[int, ...] = tuple(
+    dict([p for p in MIRROR_PAIRS] + [p[::-1] for p in MIRROR_PAIRS]).get(i, i) for i in range(NUM_JOINTS)
+)
+
+# The paper's emotion order; every dataset maps its own integers into it by configuration.
+EMOTIONS: tuple[str, ...] = ("happy", "sad", "angry", "neutral")
+NUM_EMOTIONS = len(EMOTIONS)
+
+# NTU RGB+D (Kinect v2, 25 joints) -> canonical: a direct pick, no derived joints needed.
+NTU25_NAMES: tuple[str, ...] = (
+    "SpineBase", "SpineMid", "Neck", "Head", "ShoulderLeft", "ElbowLeft", "WristLeft", "HandLeft",
+    "ShoulderRight", "ElbowRight", "WristRight", "HandRight", "HipLeft", "KneeLeft", "AnkleLeft",
+    "FootLeft", "HipRight", "KneeRight", "AnkleRight", "FootRight", "SpineShoulder", "HandTipLeft",
+    "ThumbLeft", "HandTipRight", "ThumbRight",
+)
+NTU25_TO_CANONICAL: tuple[int, ...] = (0, 1, 20, 3, 4, 5, 6, 8, 9, 10, 12, 13, 14, 16, 17, 18)
+
+# COCO-17 as PoseTrack annotates it (3 = head_bottom... see specs): limbs picked, trunk derived.
+COCO17_NAMES: tuple[str, ...] = (
+    "nose", "head_bottom", "head_top", "left_ear", "right_ear", "left_shoulder", "right_shoulder",
+    "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hip", "right_hip",
+    "left_knee", "right_knee", "left_ankle", "right_ankle",
+)
+COCO17_LIMBS: dict[int, int] = {  # canonical index -> COCO index
+    4: 5, 5: 7, 6: 9, 7: 6, 8: 8, 9: 10, 10: 11, 11: 13, 12: 15, 13: 12, 14: 14, 15: 16,
+}
+
+
+def derive_trunk(gait: np.ndarray, mask: np.ndarray | None = None, *, root: bool = True,
+                 neck: bool = True, spine: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """Fill root/neck/spine from hips and shoulders the same way for every dataset.
+
+    root = mean(hips), neck = mean(shoulders), spine = mean(root, neck); a derived joint is
+    observed only where all of its sources are. Works on ``(..., 16, C)``; returns copies.
+    """
+    g = np.array(gait, dtype=np.float32, copy=True)
+    m = None if mask is None else np.array(mask, dtype=bool, copy=True)
+    rules = []
+    if root:
+        rules.append((0, (10, 13)))
+    if neck:
+        rules.append((2, (4, 7)))
+    if spine:
+        rules.append((1, (0, 2)))
+    for target, (a, b) in rules:
+        g[..., target, :] = 0.5 * (g[..., a, :] + g[..., b, :])
+        if m is not None:
+            m[..., target] = m[..., a] & m[..., b]
+    return g, m
+
+
+def from_ntu25(joints: np.ndarray, tracking_state: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray | None]:
+    """``(..., 25, C)`` Kinect joints -> ``(..., 16, C)``; tracking state 0 (not tracked) -> unobserved."""
+    joints = np.asarray(joints)
+    if joints.shape[-2] != 25:
+        raise ValueError(f"expected 25 NTU joints on axis -2, got shape {joints.shape}")
+    idx = list(NTU25_TO_CANONICAL)
+    mask = None if tracking_state is None else np.asarray(tracking_state)[..., idx] > 0
+    return joints[..., idx, :].astype(np.float32), mask
+
+
+def from_coco17(keypoints: np.ndarray, visible: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(..., 17, C)`` PoseTrack/COCO keypoints + visibility -> ``(..., 16, C)`` and a mask.
+
+    head = mean(head_bottom, head_top), falling back to head_top, then the nose.
+    Unobserved joints are set to 0 so no NaN leaks downstream; read the mask.
+    """
+    kp = np.asarray(keypoints, dtype=np.float32)
+    vis = np.asarray(visible).astype(bool)
+    if kp.shape[-2] != 17 or vis.shape != kp.shape[:-1]:
+        raise ValueError(f"expected (..., 17, C) keypoints and (..., 17) visibility, got {kp.shape}, {vis.shape}")
+    out = np.zeros(kp.shape[:-2] + (NUM_JOINTS, kp.shape[-1]), dtype=np.float32)
+    mask = np.zeros(kp.shape[:-2] + (NUM_JOINTS,), dtype=bool)
+    for c, k in COCO17_LIMBS.items():
+        out[..., c, :] = kp[..., k, :]
+        mask[..., c] = vis[..., k]
+    both = vis[..., 1] & vis[..., 2]
+    head = np.where(both[..., None], 0.5 * (kp[..., 1, :] + kp[..., 2, :]),
+                    np.where(vis[..., 2:3], kp[..., 2, :], kp[..., 0, :]))
+    out[..., 3, :] = head
+    mask[..., 3] = vis[..., 1] | vis[..., 2] | vis[..., 0]
+    out, mask = derive_trunk(out, mask)
+    out[~mask] = 0.0
+    return out, mask
+
+
+def rotation_y(angle_deg: np.ndarray | float) -> np.ndarray:
+    """Rotation matrices about +y, ``(..., 3, 3)``, for row vectors: ``p @ R.swapaxes(-1, -2)``."""
+    a = np.deg2rad(np.asarray(angle_deg, dtype=np.float64))
+    c, s = np.cos(a), np.sin(a)
+    z, o = np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
+
+
+def rotate_y(gait: np.ndarray, angle_deg: np.ndarray | float, origin: np.ndarray | None = None) -> np.ndarray:
+    """Rotate ``(..., T, J, 3)`` gaits about the vertical axis through ``origin`` (default: the
+    origin of coordinates). ``angle_deg`` is a scalar or one angle per leading index."""
+    g = np.asarray(gait, dtype=np.float32)
+    R = rotation_y(angle_deg).astype(np.float32)  # (..., 3, 3) or (3, 3)
+    R = R.reshape(R.shape[:-2] + (1, 1, 3, 3))     # broadcast over T and J
+    o = np.zeros(3, np.float32) if origin is None else np.asarray(origin, np.float32)
+    return (np.squeeze(R @ (g - o)[..., None], -1) + o).astype(np.float32)
+
+
+def root_centre(gait: np.ndarray) -> np.ndarray:
+    """Subtract the root joint in every frame (EWalk's convention; erases the trajectory)."""
+    g = np.asarray(gait, dtype=np.float32)
+    return g - g[..., :1, :]
+
+
+def body_heading(gait: np.ndarray) -> np.ndarray:
+    """Heading in degrees [0, 360) per frame, from the hips and shoulders: forward = up x (right - left)."""
+    g = np.asarray(gait, dtype=np.float64)
+    across = (g[..., 13, :] - g[..., 10, :]) + (g[..., 7, :] - g[..., 4, :])
+    # up x v for up = (0, 1, 0): (v_z, 0, -v_x)
+    fx, fz = across[..., 2], -across[..., 0]
+    return np.rad2deg(np.arctan2(-fx, -fz)) % 360.0
+
+
+def motion_heading(gait: np.ndarray, min_displacement: float = 1e-3) -> np.ndarray:
+    """Heading in degrees [0, 360) of the root's overall displacement over the gait ``(..., T, J, 3)``.
+    NaN where the root moved less than ``min_displacement`` (a pedestrian standing still)."""
+    g = np.asarray(gait, dtype=np.float64)
+    d = g[..., -1, 0, :] - g[..., 0, 0, :]
+    h = np.rad2deg(np.arctan2(-d[..., 0], -d[..., 2])) % 360.0
+    return np.where(np.hypot(d[..., 0], d[..., 2]) >= min_displacement, h, np.nan)
+
+
+def bone_lengths(gait: np.ndarray) -> np.ndarray:
+    """``(..., T, J, C)`` -> ``(..., T, 15)`` lengths of the bones in ``BONES`` order."""
+    g = np.asarray(gait, dtype=np.float64)
+    child = [c for c, _ in BONES]
+    parent = [p for _, p in BONES]
+    return np.linalg.norm(g[..., child, :] - g[..., parent, :], axis=-1)
+
+
+def mirror(gait: np.ndarray) -> np.ndarray:
+    """Left-right mirror: reflect x and swap the mirror pairs (a valid gait of the same emotion)."""
+    g = np.array(gait, dtype=np.float32, copy=True)[..., list(MIRROR_PERMUTATION), :]
+    g[..., 0] *= -1
+    return g
