@@ -1,0 +1,22 @@
+# EWalk (342 real gaits): put features.h5 + labels.h5 (or features_ewalk.h5 + labels_ewalk.h5)
+# in data/ewalk/. Labels 0..3 are mapped into the canonical order (happy, sad, angry, neutral):
+# the key-name evidence (specs/datasets.md) gives 0=Happy, 1=Angry, 2=Sad, 3=Neutral.
+_target_: ewarenet.datamodules.emotion.EmotionDataModule
+name: ewalk
+source:
+  _target_: ewarenet.formats.ewalk_h5.read_ewalk_dir
+  _partial_: true
+  root: ${paths.data_dir}/ewalk
+  files: null           # null = every features*.h5 with its labels*.h5 in the folder
+  label_map: {0: 0, 1: 2, 2: 1, 3: 3}
+  labels_from_keys: false
+  on_error: raise       # raise | skip (skips are logged and counted in split.json)
+  fps: 30.0
+gait_length: 75
+split: holdout
+split_by: key
+seed: ${seed}
+view_angles: [30, 110, 200, 300]
+jitter_angles: true
+batch_size: 32
+num_workers: 0

@@ -1,0 +1,12 @@
+# python evaluate.py 'runs=[outputs/emotion/2026-12-12/10-00-00, multirun/emotion/2026-12-12/11-00-00]'
+# Each entry: a run directory, a sweep directory (every run below it), or a checkpoint file.
+runs: []
+checkpoint: best        # best | last (for run directories; a .ckpt entry is used as given)
+split: test             # test | val
+batch_size: 256
+out_dir: ${hydra:runtime.output_dir}
+hydra:
+  run:
+    dir: outputs/evaluate/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  job:
+    chdir: false

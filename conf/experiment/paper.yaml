@@ -1,0 +1,13 @@
+# @package _global_
+# The paper's emotion-network protocol: ProxEmo's network at 244 x 244, batch 16, Adam lr 0.009,
+# 90/10 train/validation split (tested on validation), fixed view angles. Meant for a GPU:
+#   python train.py experiment=paper data=ewalk
+defaults:
+  - override /model: ecn_paper
+  - override /trainer: gpu
+data:
+  split: paper
+  batch_size: 16
+  jitter_angles: false
+trainer:
+  max_epochs: 500

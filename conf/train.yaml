@@ -1,0 +1,36 @@
+# python train.py [group=option ...] [key=value ...]     (see README "Configuration")
+defaults:
+  - data: synthetic
+  - model: ecn_cpu
+  - trainer: cpu
+  - _self_
+  - experiment: null
+
+task_name: emotion
+seed: 0                 # one seed per run: model init, split, augmentation
+resume: false           # true: continue from <run dir>/checkpoints/last.ckpt (reuse hydra.run.dir)
+test: true              # evaluate the best-on-validation checkpoint on the test split
+export: true            # write export/ecn.pt + export/manifest.json
+
+paths:
+  root_dir: ${oc.env:EWARENET_ROOT,.}
+  data_dir: ${paths.root_dir}/data
+  output_dir: ${hydra:runtime.output_dir}
+
+choices:                # recorded so evaluate.py can label table rows
+  data: ${hydra:runtime.choices.data}
+  model: ${hydra:runtime.choices.model}
+  experiment: ${oc.select:hydra:runtime.choices.experiment,null}
+
+checkpoint:
+  monitor: val/emotion_acc
+  mode: max
+
+hydra:
+  run:
+    dir: outputs/${task_name}/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: multirun/${task_name}/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

@@ -1,0 +1,9 @@
+_target_: lightning.pytorch.Trainer
+accelerator: cpu
+devices: 1
+max_epochs: 12
+log_every_n_steps: 10
+check_val_every_n_epoch: 1
+deterministic: false
+enable_progress_bar: true
+enable_model_summary: true

@@ -1,0 +1,1 @@
+"""LightningDataModules: records -> leak-free splits -> batches."""

@@ -1,0 +1,127 @@
+"""Emotion data: labelled gaits -> split by gait (before any rotation) -> rotated view samples.
+
+Each gait appears once per view angle (ProxEmo's 30/110/200/300 degrees by default, one per view
+group); the target is 16-way, ``4 x emotion + view group``. Training can jitter each view's angle
+uniformly inside its group. Gaits are looped/cropped to ``gait_length`` frames once at setup (the
+same rule the embedding applies), so batches stack.
+"""
+from __future__ import annotations
+
+import json
+import logging
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+
+import lightning as L
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, Dataset
+
+from ewarenet.datamodules.splits import resolve_fractions, split_groups
+from ewarenet.embedding import DEGREES_PER_GROUP, PROXEMO_VIEW_ANGLES, class_index, fit_length_np, view_group
+from ewarenet.records import ReadResult
+from ewarenet.skeleton import EMOTIONS, NUM_EMOTIONS, rotate_y
+
+log = logging.getLogger(__name__)
+
+
+class ViewDataset(Dataset):
+    """(gait, view) pairs: item ``i`` is gait ``i // V`` seen from view angle ``i % V``."""
+
+    def __init__(self, gaits: np.ndarray, emotions: np.ndarray, angles: Sequence[float], jitter: bool):
+        self.gaits, self.emotions = gaits, emotions
+        self.angles = np.asarray(angles, dtype=np.float64)
+        self.groups = view_group(self.angles)
+        self.jitter = jitter
+
+    def __len__(self) -> int:
+        return len(self.gaits) * len(self.angles)
+
+    def __getitem__(self, i: int):
+        g, v = divmod(int(i), len(self.angles))
+        group = int(self.groups[v])
+        # torch's RNG: seeded by seed_everything and per worker by Lightning
+        angle = (group + float(torch.rand(()))) * DEGREES_PER_GROUP if self.jitter else float(self.angles[v])
+        gait = self.gaits[g]
+        gait = rotate_y(gait, angle, origin=gait[0, 0])
+        emotion = int(self.emotions[g])
+        return {"gait": torch.from_numpy(gait), "target": int(class_index(emotion, group)),
+                "emotion": emotion, "group": group}
+
+
+class EmotionDataModule(L.LightningDataModule):
+    def __init__(self, source: Callable[[], ReadResult], *, name: str = "emotion", gait_length: int = 75,
+                 split: str | Mapping[str, float] = "holdout", split_by: str = "key", seed: int = 0,
+                 view_angles: Sequence[float] = PROXEMO_VIEW_ANGLES, jitter_angles: bool = True,
+                 batch_size: int = 64, num_workers: int = 0, eval_batch_size: int | None = None):
+        super().__init__()
+        if split_by not in ("key", "subject", "sequence"):
+            raise ValueError(f"split_by must be 'key', 'subject' or 'sequence', got {split_by!r}")
+        self.source, self.name = source, name
+        self.gait_length, self.split_by, self.seed = int(gait_length), split_by, int(seed)
+        self.fractions = resolve_fractions(split)
+        self.view_angles = [float(a) for a in view_angles]
+        self.jitter_angles = bool(jitter_angles)
+        self.batch_size, self.num_workers = int(batch_size), int(num_workers)
+        self.eval_batch_size = int(eval_batch_size or 4 * batch_size)
+        self.fps: float | None = None
+        self.report: dict = {}
+        self.split_keys: dict[str, list[str]] = {}
+        self._data: dict[str, ViewDataset] = {}
+
+    def setup(self, stage: str | None = None) -> None:
+        if self._data:
+            return
+        result = self.source()
+        result.log_summary(self.name)
+        records = result.records
+        if not records:
+            raise ValueError(f"{self.name}: the source returned no gaits ({result.summary()})")
+        unlabelled = [r.key for r in records if not 0 <= r.emotion < NUM_EMOTIONS]
+        if unlabelled:
+            raise ValueError(f"{self.name}: {len(unlabelled)} gaits carry no emotion label "
+                             f"(e.g. {unlabelled[:3]}); the emotion network needs labelled gaits")
+        bad = [r for r in records if r.gait.shape[1:] != (16, 3)]
+        if bad:
+            raise ValueError(f"{self.name}: the emotion network needs 3D gaits (T, 16, 3); "
+                             f"{len(bad)} are not, e.g. {bad[0].key} from {bad[0].source} is {bad[0].gait.shape}")
+        fps = {r.fps for r in records}
+        self.fps = float(fps.pop()) if len(fps) == 1 else None
+        if self.fps is None:
+            log.warning("%s: mixed frame rates %s; gait_length is in frames", self.name, sorted(fps))
+        groups = [getattr(r, self.split_by) or r.key for r in records]
+        idx = split_groups(groups, self.fractions, self.seed)
+        gaits = np.stack([fit_length_np(r.gait, self.gait_length) for r in records]).astype(np.float32)
+        emotions = np.array([r.emotion for r in records], dtype=np.int64)
+        for s, ii in idx.items():
+            self.split_keys[s] = [records[i].key for i in ii]
+            if len(ii):
+                self._data[s] = ViewDataset(gaits[ii], emotions[ii], self.view_angles,
+                                            jitter=self.jitter_angles and s == "train")
+        # the paper's protocol has no test split: test on validation, and say so
+        self.test_split = "test" if "test" in self._data else "val"
+        counts = {s: np.bincount(emotions[ii], minlength=NUM_EMOTIONS).tolist() for s, ii in idx.items()}
+        self.report = {"dataset": self.name, "read": result.summary(), "split_by": self.split_by,
+                       "seed": self.seed, "fractions": self.fractions, "test_split": self.test_split,
+                       "gaits_per_split": {s: len(ii) for s, ii in idx.items()},
+                       "emotion_counts_per_split": {s: dict(zip(EMOTIONS, c)) for s, c in counts.items()},
+                       "view_angles": self.view_angles, "gait_length": self.gait_length, "fps": self.fps}
+        log.info("%s: gaits per split %s", self.name, self.report["gaits_per_split"])
+
+    def write_split(self, path: str | Path) -> None:
+        """Record the split (which gait went where) and the data report in the run directory."""
+        Path(path).write_text(json.dumps({**self.report, "keys": self.split_keys}, indent=1))
+
+    def _loader(self, split: str, train: bool) -> DataLoader:
+        return DataLoader(self._data[split], batch_size=self.batch_size if train else self.eval_batch_size,
+                          shuffle=train, num_workers=self.num_workers, drop_last=False,
+                          persistent_workers=self.num_workers > 0)
+
+    def train_dataloader(self):
+        return self._loader("train", True)
+
+    def val_dataloader(self):
+        return self._loader("val", False)
+
+    def test_dataloader(self):
+        return self._loader(self.test_split, False)

@@ -1,0 +1,92 @@
+"""Gait -> image (ProxEmo's embedding) and view groups. One definition for training, evaluation
+and the exported model.
+
+A gait ``(N, T, 16, 3)`` becomes an image ``(N, 3, H, W)`` with rows = time, columns = joints and
+channels = x, y, z. Each sample and channel is min-max normalised over all frames and joints *with
+ProxEmo's inversion*, ``v' = (max_c - v) * 255 / (max_c - min_c)``, then resized bilinearly
+(``cv2.resize`` / ``F.interpolate(align_corners=False)``, 244 x 244 at paper size).
+
+Two steps come before that, here so that every caller does them identically:
+- the gait is brought to a fixed number of frames: looped when shorter (ProxEmo tiles short EWalk
+  gaits), centre-cropped when longer;
+- optionally the root joint is subtracted per frame. EWalk is already root-centred, so this is a
+  no-op there, but it makes an observed window with a global trajectory (NTU, the synthetic walks)
+  look like the data the emotion network is trained on.
+
+The torch path is the implementation; ``gait_to_image_cv2`` is the OpenCV/numpy reference
+(ProxEmo's own pipeline), kept so a test holds the two equal.
+"""
+from __future__ import annotations
+
+from typing import List
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+NUM_VIEW_GROUPS = 4
+DEGREES_PER_GROUP = 90.0
+PROXEMO_VIEW_ANGLES = (30.0, 110.0, 200.0, 300.0)  # one per group
+
+
+def view_group(angle_deg):
+    """View group of a heading/view angle in degrees: floor((angle mod 360) / 90)."""
+    a = np.mod(np.asarray(angle_deg, dtype=np.float64), 360.0)
+    return np.minimum((a // DEGREES_PER_GROUP).astype(np.int64), NUM_VIEW_GROUPS - 1)
+
+
+def class_index(emotion, group):
+    """16-class target: 4 x emotion + view group (ProxEmo's layout)."""
+    return np.asarray(emotion, dtype=np.int64) * NUM_VIEW_GROUPS + np.asarray(group, dtype=np.int64)
+
+
+def fit_length(gaits: torch.Tensor, length: int) -> torch.Tensor:
+    """Loop ``(N, T, J, C)`` gaits shorter than ``length`` frames, centre-crop longer ones."""
+    t = gaits.shape[1]
+    if t < length:
+        reps = (length + t - 1) // t
+        gaits = gaits.repeat(1, reps, 1, 1)[:, :length]
+    elif t > length:
+        start = (t - length) // 2
+        gaits = gaits[:, start:start + length]
+    return gaits
+
+
+def fit_length_np(gait: np.ndarray, length: int) -> np.ndarray:
+    """numpy twin of :func:`fit_length` for one ``(T, J, C)`` gait (data pipelines, no torch)."""
+    t = gait.shape[0]
+    if t < length:
+        return np.tile(gait, (-(-length // t), 1, 1))[:length]
+    start = (t - length) // 2
+    return gait[start:start + length]
+
+
+def gait_to_image(gaits: torch.Tensor, size: List[int], length: int = 75,
+                  center_root: bool = True) -> torch.Tensor:
+    """``(N, T, 16, C)`` gaits -> ``(N, C, H, W)`` images in [0, 255] (rows time, columns joints)."""
+    g = fit_length(gaits.float(), length)
+    if center_root:
+        g = g - g[:, :, :1, :]
+    x = g.permute(0, 3, 1, 2)                      # N, C, T, J
+    hi = x.amax(dim=(2, 3), keepdim=True)
+    lo = x.amin(dim=(2, 3), keepdim=True)
+    span = hi - lo
+    # a constant channel (e.g. 2D data padded with zeros) maps to 0 instead of dividing by zero
+    span = torch.where(span > 1e-12, span, torch.ones_like(span))
+    img = (hi - x) * (255.0 / span)
+    return F.interpolate(img, size=(int(size[0]), int(size[1])), mode="bilinear", align_corners=False)
+
+
+def gait_to_image_cv2(gait: np.ndarray, size=(244, 244), length: int = 75,
+                      center_root: bool = True) -> np.ndarray:
+    """Reference implementation with OpenCV for one ``(T, 16, 3)`` gait -> ``(H, W, 3)`` float32."""
+    import cv2
+
+    g = fit_length_np(np.asarray(gait, dtype=np.float32), length)
+    if center_root:
+        g = g - g[:, :1, :]
+    hi = g.max(axis=(0, 1), keepdims=True)
+    lo = g.min(axis=(0, 1), keepdims=True)
+    span = np.where(hi - lo > 1e-12, hi - lo, 1.0)
+    img = ((hi - g) * (255.0 / span)).astype(np.float32)    # T, J, C: rows time, cols joints
+    return cv2.resize(img, (int(size[1]), int(size[0])), interpolation=cv2.INTER_LINEAR)

@@ -1,0 +1,1 @@
+"""LightningModules: training loops, metrics and logging around the plain models."""

@@ -1,0 +1,95 @@
+"""Training the Emotion Context Network: 16-way cross-entropy over (emotion, view group)."""
+from __future__ import annotations
+
+import lightning as L
+import torch
+import torch.nn.functional as F
+from torchmetrics import MetricCollection
+from torchmetrics.classification import MulticlassAccuracy, MulticlassConfusionMatrix, MulticlassRecall
+
+from ewarenet.embedding import NUM_VIEW_GROUPS
+from ewarenet.models.ecn import ECNConfig, EmotionNet, split_probabilities
+from ewarenet.skeleton import EMOTIONS, NUM_EMOTIONS
+from ewarenet.tasks.optim import build_optimizer
+
+
+def _metrics() -> MetricCollection:
+    return MetricCollection({
+        "emotion_acc": MulticlassAccuracy(NUM_EMOTIONS, average="micro"),
+        "emotion_balanced_acc": MulticlassAccuracy(NUM_EMOTIONS, average="macro"),
+        "emotion_recall": MulticlassRecall(NUM_EMOTIONS, average=None),
+        "view_acc": MulticlassAccuracy(NUM_VIEW_GROUPS, average="micro"),
+    })
+
+
+class EmotionTask(L.LightningModule):
+    """Hyper-parameters are plain dicts (checkpoints load with ``weights_only=True``)."""
+
+    def __init__(self, net: dict, optim: dict, scheduler: dict | None = None, label_smoothing: float = 0.0):
+        super().__init__()
+        self.save_hyperparameters()
+        self.net_config = ECNConfig(**net)
+        self.net = EmotionNet(self.net_config)
+        self.metrics = torch.nn.ModuleDict({s: _metrics() for s in ("val", "test")})
+        self.confusion = torch.nn.ModuleDict({s: MulticlassConfusionMatrix(NUM_EMOTIONS) for s in ("val", "test")})
+        self.label_smoothing = float(label_smoothing)
+
+    def forward(self, gaits: torch.Tensor) -> torch.Tensor:
+        return self.net(gaits)
+
+    def training_step(self, batch, batch_idx):
+        logits = self(batch["gait"])
+        loss = F.cross_entropy(logits, batch["target"], label_smoothing=self.label_smoothing)
+        acc = (logits.view(-1, NUM_EMOTIONS, NUM_VIEW_GROUPS).sum(2).argmax(1) == batch["emotion"]).float().mean()
+        self.log_dict({"train/loss": loss, "train/emotion_acc": acc}, on_step=False, on_epoch=True,
+                      prog_bar=True, batch_size=len(logits))
+        return loss
+
+    def _eval_step(self, batch, split: str):
+        logits = self(batch["gait"])
+        loss = F.cross_entropy(logits, batch["target"])
+        p_emotion, p_view = split_probabilities(logits)
+        m = self.metrics[split]
+        m["emotion_acc"].update(p_emotion, batch["emotion"])
+        m["emotion_balanced_acc"].update(p_emotion, batch["emotion"])
+        m["emotion_recall"].update(p_emotion, batch["emotion"])
+        m["view_acc"].update(p_view, batch["group"])
+        self.confusion[split].update(p_emotion, batch["emotion"])
+        self.log(f"{split}/loss", loss, on_step=False, on_epoch=True, batch_size=len(logits))
+
+    def _eval_epoch_end(self, split: str):
+        values = self.metrics[split].compute()
+        recall = values.pop("emotion_recall")
+        values.update({f"emotion_recall_{e}": recall[i] for i, e in enumerate(EMOTIONS)})
+        acc = values.pop("emotion_acc")
+        self.log(f"{split}/emotion_acc", acc, prog_bar=True)
+        self.log_dict({f"{split}/{k}": v for k, v in values.items()})
+        self.metrics[split].reset()
+        cm = self.confusion[split].compute().cpu()
+        self.confusion[split].reset()
+        self._log_confusion(cm, split)
+
+    def _log_confusion(self, cm: torch.Tensor, split: str) -> None:
+        if self.trainer.sanity_checking or not self.trainer.is_global_zero:
+            return
+        exp = getattr(self.logger, "experiment", None)
+        if exp is None or not hasattr(exp, "add_figure"):
+            return
+        from ewarenet.plots import confusion_figure
+
+        exp.add_figure(f"{split}/confusion_matrix", confusion_figure(cm.numpy(), EMOTIONS), self.current_epoch)
+
+    def validation_step(self, batch, batch_idx):
+        self._eval_step(batch, "val")
+
+    def on_validation_epoch_end(self):
+        self._eval_epoch_end("val")
+
+    def test_step(self, batch, batch_idx):
+        self._eval_step(batch, "test")
+
+    def on_test_epoch_end(self):
+        self._eval_epoch_end("test")
+
+    def configure_optimizers(self):
+        return build_optimizer(self.parameters(), self.hparams.optim, self.hparams.scheduler)

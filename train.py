@@ -1,0 +1,122 @@
+"""Train the Emotion Context Network: ``python train.py [overrides]`` (Hydra; see README).
+
+``train(cfg)`` runs in-process too (tests call it with a composed config). A run directory holds
+``config.yaml`` (resolved), ``checkpoints/`` (best on validation + last), ``tensorboard/``,
+``split.json`` (which gait went where), ``metrics.json`` (test metrics of the best checkpoint) and
+``export/ecn.pt`` + ``export/manifest.json``.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import time
+from pathlib import Path
+
+os.environ.setdefault("EWARENET_ROOT", str(Path(__file__).resolve().parent))
+
+import hydra  # noqa: E402
+import lightning as L  # noqa: E402
+import torch  # noqa: E402
+from lightning.pytorch.callbacks import LearningRateMonitor, ModelCheckpoint  # noqa: E402
+from lightning.pytorch.loggers import TensorBoardLogger  # noqa: E402
+from omegaconf import DictConfig, OmegaConf  # noqa: E402
+
+from ewarenet.export import export_emotion_net, load_artifact  # noqa: E402
+from ewarenet.tasks.emotion import EmotionTask  # noqa: E402
+
+log = logging.getLogger("train")
+
+# keys that do not change what a run computes: excluded from the config hash
+_NOT_HASHED = ("seed", "paths", "resume", "test", "export", "choices")
+
+
+def config_hash(cfg: DictConfig) -> str:
+    c = OmegaConf.to_container(cfg, resolve=True)
+    for k in _NOT_HASHED:
+        c.pop(k, None)
+    c.get("data", {}).pop("seed", None)
+    return hashlib.sha1(json.dumps(c, sort_keys=True, default=str).encode()).hexdigest()[:10]
+
+
+def resume_checkpoint(resume, run_dir: Path) -> str | None:
+    """``resume``: false | true (this run directory's last.ckpt) | a .ckpt path."""
+    if resume in (None, False, "false", "False", ""):
+        return None
+    path = run_dir / "checkpoints" / "last.ckpt" if resume in (True, "true", "True") else Path(str(resume))
+    if not path.is_file():
+        raise FileNotFoundError(f"resume={resume!r}: no checkpoint at {path}. To continue an interrupted run, "
+                                "start it again with the same hydra.run.dir and resume=true")
+    return str(path)
+
+
+def train(cfg: DictConfig) -> dict:
+    t0 = time.time()
+    L.seed_everything(int(cfg.seed), workers=True)
+    run_dir = Path(cfg.paths.output_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    rank0 = int(os.environ.get("LOCAL_RANK", 0)) == 0 and int(os.environ.get("NODE_RANK", 0)) == 0
+    if rank0:
+        (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+
+    datamodule = hydra.utils.instantiate(cfg.data)
+    task = hydra.utils.instantiate(cfg.model)
+    ckpt = ModelCheckpoint(dirpath=run_dir / "checkpoints", filename="best-{epoch:03d}",
+                           monitor=cfg.checkpoint.monitor, mode=cfg.checkpoint.mode, save_top_k=1, save_last=True)
+    logger = TensorBoardLogger(save_dir=str(run_dir), name="tensorboard", version="", default_hp_metric=False)
+    trainer = hydra.utils.instantiate(cfg.trainer, logger=logger, callbacks=[ckpt, LearningRateMonitor("epoch")],
+                                      default_root_dir=str(run_dir))
+    trainer.fit(task, datamodule=datamodule, ckpt_path=resume_checkpoint(cfg.resume, run_dir))
+
+    metrics: dict = {"seed": int(cfg.seed), "config_hash": config_hash(cfg),
+                     "choices": OmegaConf.to_container(cfg.choices, resolve=True),
+                     "best_checkpoint": os.path.relpath(ckpt.best_model_path, run_dir) if ckpt.best_model_path else None,
+                     "best_val": {cfg.checkpoint.monitor: float(ckpt.best_model_score)}
+                     if ckpt.best_model_score is not None else {},
+                     "epochs_trained": int(trainer.current_epoch)}
+    if cfg.test:
+        # the checkpoint was chosen on validation only; this is its one look at the test split
+        (results,) = trainer.test(task, datamodule=datamodule, ckpt_path="best")
+        metrics["test_split"] = datamodule.test_split
+        metrics["test"] = {k: float(v) for k, v in results.items()}
+    if not trainer.is_global_zero:
+        return metrics
+    datamodule.write_split(run_dir / "split.json")
+    metrics["data"] = datamodule.report
+    if cfg.export:
+        best = EmotionTask.load_from_checkpoint(ckpt.best_model_path, map_location="cpu")
+        path = export_emotion_net(best.net, run_dir / "export", fps=datamodule.fps,
+                                  extra={"source_checkpoint": metrics["best_checkpoint"],
+                                         "config_hash": metrics["config_hash"], "seed": metrics["seed"],
+                                         "trained_on": datamodule.name})
+        metrics["export"] = {"path": os.path.relpath(path, run_dir), "max_abs_diff_vs_eager": _parity(best.net, path)}
+    metrics["wall_time_s"] = round(time.time() - t0, 1)
+    (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=1))
+    log.info("run directory: %s", run_dir)
+    log.info("test metrics: %s", json.dumps(metrics.get("test", {}), indent=1))
+    return metrics
+
+
+def _parity(net: torch.nn.Module, path: Path) -> float:
+    """Check the exported artifact against the eager model on random gaits; fail loudly on mismatch."""
+    module, _ = load_artifact(path)
+    gaits = torch.randn(4, 60, 16, 3, generator=torch.Generator().manual_seed(0))
+    with torch.no_grad():
+        from ewarenet.models.ecn import split_probabilities
+
+        eager = split_probabilities(net.eval()(gaits))
+        scripted = module(gaits)
+    diff = max(float((a - b).abs().max()) for a, b in zip(eager, scripted))
+    if diff > 1e-5:
+        raise RuntimeError(f"exported {path} disagrees with the eager model (max abs diff {diff:g})")
+    return diff
+
+
+@hydra.main(version_base="1.3", config_path="conf", config_name="train")
+def main(cfg: DictConfig) -> None:
+    train(cfg)
+
+
+if __name__ == "__main__":
+    main()
