@@ -67,14 +67,19 @@ def train(cfg: DictConfig) -> dict:
     logger = TensorBoardLogger(save_dir=str(run_dir), name="tensorboard", version="", default_hp_metric=False)
     trainer = hydra.utils.instantiate(cfg.trainer, logger=logger, callbacks=[ckpt, LearningRateMonitor("epoch")],
                                       default_root_dir=str(run_dir))
-    trainer.fit(task, datamodule=datamodule, ckpt_path=resume_checkpoint(cfg.resume, run_dir))
+    resume_from = resume_checkpoint(cfg.resume, run_dir)
+    start = _StartEpoch()
+    trainer.callbacks.append(start)
+    trainer.fit(task, datamodule=datamodule, ckpt_path=resume_from)
 
     metrics: dict = {"seed": int(cfg.seed), "config_hash": config_hash(cfg),
                      "choices": OmegaConf.to_container(cfg.choices, resolve=True),
                      "best_checkpoint": os.path.relpath(ckpt.best_model_path, run_dir) if ckpt.best_model_path else None,
                      "best_val": {cfg.checkpoint.monitor: float(ckpt.best_model_score)}
                      if ckpt.best_model_score is not None else {},
-                     "epochs_trained": int(trainer.current_epoch)}
+                     "epochs_trained": int(trainer.current_epoch),
+                     "resumed_from": os.path.relpath(resume_from, run_dir) if resume_from else None,
+                     "started_at_epoch": start.epoch}
     if cfg.test:
         # the checkpoint was chosen on validation only; this is its one look at the test split
         (results,) = trainer.test(task, datamodule=datamodule, ckpt_path="best")
@@ -96,6 +101,15 @@ def train(cfg: DictConfig) -> dict:
     log.info("run directory: %s", run_dir)
     log.info("test metrics: %s", json.dumps(metrics.get("test", {}), indent=1))
     return metrics
+
+
+class _StartEpoch(L.Callback):
+    """Remembers the epoch training (re)started at: 0 for a fresh run, > 0 after resume."""
+
+    epoch: int | None = None
+
+    def on_train_start(self, trainer, pl_module):
+        self.epoch = int(trainer.current_epoch)
 
 
 def _parity(net: torch.nn.Module, path: Path) -> float:

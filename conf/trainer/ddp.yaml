@@ -7,5 +7,5 @@ accelerator: auto
 devices: 2
 num_nodes: 1
 strategy: ddp
-sync_batchnorm: true
+sync_batchnorm: false     # true on GPUs (SyncBatchNorm does not run on CPU processes)
 use_distributed_sampler: true

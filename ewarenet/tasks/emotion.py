@@ -42,7 +42,7 @@ class EmotionTask(L.LightningModule):
         loss = F.cross_entropy(logits, batch["target"], label_smoothing=self.label_smoothing)
         acc = (logits.view(-1, NUM_EMOTIONS, NUM_VIEW_GROUPS).sum(2).argmax(1) == batch["emotion"]).float().mean()
         self.log_dict({"train/loss": loss, "train/emotion_acc": acc}, on_step=False, on_epoch=True,
-                      prog_bar=True, batch_size=len(logits))
+                      prog_bar=True, batch_size=len(logits), sync_dist=True)
         return loss
 
     def _eval_step(self, batch, split: str):
@@ -55,15 +55,16 @@ class EmotionTask(L.LightningModule):
         m["emotion_recall"].update(p_emotion, batch["emotion"])
         m["view_acc"].update(p_view, batch["group"])
         self.confusion[split].update(p_emotion, batch["emotion"])
-        self.log(f"{split}/loss", loss, on_step=False, on_epoch=True, batch_size=len(logits))
+        self.log(f"{split}/loss", loss, on_step=False, on_epoch=True, batch_size=len(logits), sync_dist=True)
 
     def _eval_epoch_end(self, split: str):
         values = self.metrics[split].compute()
         recall = values.pop("emotion_recall")
         values.update({f"emotion_recall_{e}": recall[i] for i, e in enumerate(EMOTIONS)})
+        # torchmetrics already reduced these over processes; sync_dist only silences Lightning's DDP warning
         acc = values.pop("emotion_acc")
-        self.log(f"{split}/emotion_acc", acc, prog_bar=True)
-        self.log_dict({f"{split}/{k}": v for k, v in values.items()})
+        self.log(f"{split}/emotion_acc", acc, prog_bar=True, sync_dist=True)
+        self.log_dict({f"{split}/{k}": v for k, v in values.items()}, sync_dist=True)
         self.metrics[split].reset()
         cm = self.confusion[split].compute().cpu()
         self.confusion[split].reset()

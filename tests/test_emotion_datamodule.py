@@ -1,0 +1,76 @@
+import json
+
+import numpy as np
+import pytest
+
+from ewarenet.datamodules.emotion import EmotionDataModule
+from ewarenet.embedding import view_group
+from ewarenet.records import GaitRecord, ReadResult, Skip
+from ewarenet.skeleton import body_heading
+
+
+def _source(n=40, t=(20, 75), labelled=True, subjects=None):
+    rng = np.random.default_rng(0)
+
+    def make():
+        recs = []
+        for i in range(n):
+            g = rng.normal(scale=0.1, size=(int(rng.integers(*t)), 16, 3)).astype(np.float32)
+            g[:, 10] += [-0.2, 0, 0]; g[:, 13] += [0.2, 0, 0]     # hips: faces -z (heading 0)
+            g[:, 4] += [-0.2, 0.5, 0]; g[:, 7] += [0.2, 0.5, 0]   # shoulders
+            recs.append(GaitRecord(key=f"g{i:03d}", gait=g, emotion=i % 4 if labelled else -1,
+                                   subject=f"s{i // subjects}" if subjects else ""))
+        return ReadResult(recs, [Skip("x.h5", "bad", "NaN coordinates")])
+    return make
+
+
+def test_split_by_gait_before_rotation(tmp_path):
+    dm = EmotionDataModule(_source(), seed=1, jitter_angles=False)
+    dm.setup()
+    keys = {s: set(k) for s, k in dm.split_keys.items()}
+    assert not (keys["train"] & keys["val"]) and not (keys["train"] & keys["test"]) and not (keys["val"] & keys["test"])
+    assert sum(len(k) for k in keys.values()) == 40
+    # every gait appears once per view angle, all in its own split
+    assert len(dm._data["train"]) == 4 * len(keys["train"])
+    items = [dm._data["test"][i] for i in range(len(dm._data["test"]))]
+    assert [it["group"] for it in items[:4]] == [0, 1, 2, 3]
+    assert all(it["target"] == 4 * it["emotion"] + it["group"] for it in items)
+    assert all(it["gait"].shape == (75, 16, 3) for it in items)
+    dm.write_split(tmp_path / "split.json")
+    saved = json.loads((tmp_path / "split.json").read_text())
+    assert set(saved["keys"]["test"]) == keys["test"] and saved["read"]["skipped"] == 1
+
+
+def test_rotated_views_face_their_group():
+    dm = EmotionDataModule(_source(), seed=0, jitter_angles=True)
+    dm.setup()
+    for ds, jitter in ((dm._data["train"], True), (dm._data["val"], False)):
+        assert ds.jitter is jitter
+        for i in range(16):
+            it = ds[i]
+            heading = body_heading(it["gait"].numpy()).mean()
+            assert view_group(heading) == it["group"], (i, heading, it["group"])
+
+
+def test_split_by_subject_keeps_subjects_together():
+    dm = EmotionDataModule(_source(n=60, subjects=3), split_by="subject", seed=0)
+    dm.setup()
+    subj = {s: {f"s{int(k[1:]) // 3}" for k in ks} for s, ks in dm.split_keys.items()}
+    assert not (subj["train"] & subj["test"]) and not (subj["train"] & subj["val"])
+
+
+def test_paper_protocol_tests_on_validation():
+    dm = EmotionDataModule(_source(), split="paper")
+    dm.setup()
+    assert dm.test_split == "val" and dm.report["gaits_per_split"]["test"] == 0
+    assert dm.test_dataloader().dataset is dm.val_dataloader().dataset
+
+
+def test_unlabelled_gaits_are_a_clear_error():
+    with pytest.raises(ValueError, match="no emotion label"):
+        EmotionDataModule(_source(labelled=False)).setup()
+
+
+def test_empty_source_is_a_clear_error():
+    with pytest.raises(ValueError, match="no gaits"):
+        EmotionDataModule(lambda: ReadResult([], [Skip("a.h5", "k", "NaN")])).setup()
