@@ -22,7 +22,6 @@ from typing import List
 
 import numpy as np
 import torch
-import torch.nn.functional as F
 
 NUM_VIEW_GROUPS = 4
 DEGREES_PER_GROUP = 90.0
@@ -61,6 +60,21 @@ def fit_length_np(gait: np.ndarray, length: int) -> np.ndarray:
     return gait[start:start + length]
 
 
+def resize_matrix(n_in: int, n_out: int) -> torch.Tensor:
+    """``(n_out, n_in)`` weights of 1-D linear interpolation with half-pixel centres, clamped at the
+    borders: the same sampling as ``cv2.INTER_LINEAR`` and ``F.interpolate(align_corners=False)``."""
+    src = (torch.arange(n_out, dtype=torch.float64) + 0.5) * (n_in / n_out) - 0.5
+    src = src.clamp(min=0.0)
+    i0 = src.floor().long().clamp(max=n_in - 1)
+    i1 = (i0 + 1).clamp(max=n_in - 1)
+    w1 = src - i0.double()
+    m = torch.zeros(n_out, n_in, dtype=torch.float64)
+    rows = torch.arange(n_out)
+    m.index_put_((rows, i0), 1.0 - w1, accumulate=True)
+    m.index_put_((rows, i1), w1, accumulate=True)
+    return m.float()
+
+
 def gait_to_image(gaits: torch.Tensor, size: List[int], length: int = 75,
                   center_root: bool = True) -> torch.Tensor:
     """``(N, T, 16, C)`` gaits -> ``(N, C, H, W)`` images in [0, 255] (rows time, columns joints)."""
@@ -74,7 +88,11 @@ def gait_to_image(gaits: torch.Tensor, size: List[int], length: int = 75,
     # a constant channel (e.g. 2D data padded with zeros) maps to 0 instead of dividing by zero
     span = torch.where(span > 1e-12, span, torch.ones_like(span))
     img = (hi - x) * (255.0 / span)
-    return F.interpolate(img, size=(int(size[0]), int(size[1])), mode="bilinear", align_corners=False)
+    # bilinear resize as two small matrix products (separable): several times faster on a CPU
+    # than F.interpolate for these tall-thin inputs, and exactly the same sampling
+    rows = resize_matrix(img.shape[2], int(size[0])).to(img.device)
+    cols = resize_matrix(img.shape[3], int(size[1])).to(img.device)
+    return torch.matmul(torch.matmul(rows, img), cols.t())
 
 
 def gait_to_image_cv2(gait: np.ndarray, size=(244, 244), length: int = 75,
