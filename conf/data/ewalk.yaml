@@ -8,7 +8,7 @@ source:
   _partial_: true
   root: ${paths.data_dir}/ewalk
   files: null           # null = every features*.h5 with its labels*.h5 in the folder
-  label_map: {0: 0, 1: 2, 2: 1, 3: 3}
+  label_map: [happy, angry, sad, neutral]   # the emotion of file label 0, 1, 2, 3
   labels_from_keys: false
   on_error: raise       # raise | skip (skips are logged and counted in split.json)
   fps: 30.0
