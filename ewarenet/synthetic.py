@@ -1,0 +1,385 @@
+"""Procedural emotional walkers: the project's built-in default dataset (numpy only).
+
+Every gait is a walking human on the canonical 16-joint skeleton (``skeleton.JOINTS``), built by
+forward kinematics from per-walker bone lengths, so bone lengths are exactly constant in time.
+Units are metres, y up; heading 0 faces -z with the left side at -x (``skeleton`` conventions).
+
+Style follows the gait-affect literature: Montepare, Goldstein & Clausen 1987 (angry gaits are
+heavy-footed, sad gaits have little arm swing, happy/angry gaits are longer-strided and faster);
+Roether, Omlor, Christensen & Giese 2009 (speed up for happy/angry, down for sad; head and trunk
+flexion for sad; larger elbow flexion for angry); Gross, Crane & Fredrickson 2012 (sad: slower,
+lower cadence, reduced arm swing, flexed head and trunk; angry and happy: faster, larger arm
+swing; happy: upright posture). Numbers are plausible choices within those findings, not fits.
+
+Per-emotion mean style (paper order 0 Happy, 1 Sad, 2 Angry, 3 Neutral), with the per-subject
+(sd_s) and per-gait (sd_g) standard deviations, both multiplied by ``style_noise``:
+
+==============  =======  =====  =====  =====  =======  =====  =====  ============================
+parameter       unit     happy  sad    angry  neutral  sd_s   sd_g   meaning
+==============  =======  =====  =====  =====  =======  =====  =====  ============================
+speed           m/s      1.40   0.90   1.50   1.25     0.16   0.13   walking speed
+cadence         steps/s  1.95   1.60   2.10   1.85     0.12   0.09   step frequency
+arm_swing       deg      26     10     24     18       7      6      shoulder flexion amplitude
+elbow_flex      deg      18     12     32     16       9      8      mean elbow flexion
+arm_abduction   deg      7      3      12     6        4.5    4      arms held away from the body
+trunk_lean      deg      1      11     6      3        4.5    4      forward trunk flexion
+head_pitch      deg      -6     15     2      0        8      6.5    head flexion (+ = down)
+bounce          m        0.025  0.006  0.020  0.012    0.009  0.008  extra vertical bounce
+knee_flex       deg      62     50     58     57       6      5      peak swing knee flexion
+stance_knee     deg      15     9      20     13       5      4.5    loading-response knee flexion
+shoulder_hunch  deg      0      14     7      3        6      5      shoulder protraction
+==============  =======  =====  =====  =====  =======  =====  =====  ============================
+
+Each gait's style = emotion mean + subject offset + gait noise, clipped to a physical range, so
+emotions overlap. At ``style_noise=1`` (seed 5, 8000 gaits, scored on unseen subjects) LDA on
+the true style vectors, about the best any classifier can do, gets ~83 %; LDA on simple
+joint-trajectory statistics of the root-centred cycles and a small 1-D CNN on the raw cycles both
+get ~78 %. At ``style_noise=0.5`` the two LDAs reach ~98 % and ~95 %.
+Cadence also carries 60 % of a gait's speed deviation (people quicken as well as lengthen their
+steps to walk faster); stride length follows from speed / cadence, and the hip swing amplitude
+from the stride length and the walker's leg length. Bodies: height ~ N(1.70, 0.09) m, segment
+lengths as fractions of height after Winter's anthropometric table, 3 % per-subject noise each.
+
+Modes: ``"cycle"`` (like EWalk): root-centred (joint 0 is exactly 0), heading 0, no translation.
+``"walk"`` (like NTU): a global trajectory over the floor y = 0 (path centred at a random point
+within 2 m of the origin), random initial heading, gently curving path (yaw rate up to 20 deg/s,
+slowly varying), body facing the path tangent, pelvis height from the stance leg plus bounce.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .records import GaitRecord, ReadResult
+from .skeleton import EMOTIONS, NUM_EMOTIONS, NUM_JOINTS, PARENTS
+
+MODES = ("cycle", "walk")
+
+# name: ((happy, sad, angry, neutral) means, subject sd, gait sd, (lo, hi) clip range)
+STYLE_TABLE: dict[str, tuple[tuple[float, float, float, float], float, float, tuple[float, float]]] = {
+    "speed":          ((1.40, 0.90, 1.50, 1.25), 0.16, 0.13, (0.5, 2.2)),
+    "cadence":        ((1.95, 1.60, 2.10, 1.85), 0.12, 0.09, (1.0, 2.7)),
+    "arm_swing":      ((26.0, 10.0, 24.0, 18.0), 7.0, 6.0, (3.0, 50.0)),
+    "elbow_flex":     ((18.0, 12.0, 32.0, 16.0), 9.0, 8.0, (3.0, 90.0)),
+    "arm_abduction":  ((7.0, 3.0, 12.0, 6.0), 4.5, 4.0, (0.0, 30.0)),
+    "trunk_lean":     ((1.0, 11.0, 6.0, 3.0), 4.5, 4.0, (-10.0, 35.0)),
+    "head_pitch":     ((-6.0, 15.0, 2.0, 0.0), 8.0, 6.5, (-30.0, 45.0)),
+    "bounce":         ((0.025, 0.006, 0.020, 0.012), 0.009, 0.008, (0.0, 0.06)),
+    "knee_flex":      ((62.0, 50.0, 58.0, 57.0), 6.0, 5.0, (35.0, 75.0)),
+    "stance_knee":    ((15.0, 9.0, 20.0, 13.0), 5.0, 4.5, (0.0, 35.0)),
+    "shoulder_hunch": ((0.0, 14.0, 7.0, 3.0), 6.0, 5.0, (-10.0, 35.0)),
+}
+STYLE_NAMES: tuple[str, ...] = tuple(STYLE_TABLE)
+
+# Segment lengths as fractions of body height (after Winter, Biomechanics of Human Movement).
+SEGMENTS: dict[str, float] = {
+    "pelvis_half": 0.058, "thigh": 0.245, "shin": 0.246, "lower_trunk": 0.140,
+    "upper_trunk": 0.170, "neck_head": 0.090, "shoulder_half": 0.105,
+    "upper_arm": 0.186, "forearm": 0.146,
+}
+ANKLE_HEIGHT = 0.03            # ankle joint above the floor at foot flat, fraction of height
+SEGMENT_NOISE = 0.03           # relative per-subject noise on each segment
+# segment of the bone ending at each joint (joint 0 has none)
+_JOINT_SEGMENT = (None, "lower_trunk", "upper_trunk", "neck_head",
+                  "shoulder_half", "upper_arm", "forearm", "shoulder_half", "upper_arm", "forearm",
+                  "pelvis_half", "thigh", "shin", "pelvis_half", "thigh", "shin")
+
+_HIP_MEAN = np.deg2rad(3.0)      # mean thigh flexion from vertical
+_HIP_ADDUCTION = np.deg2rad(2.0)  # legs converge a little: step width < hip width
+_ARM_LAG = 0.25                  # rad; arm swing trails the opposite leg slightly
+_MAX_YAW_RATE = 20.0             # deg/s in walk mode
+CADENCE_SHARE = 0.6              # share of a speed deviation carried by cadence
+COMPLIANCE = 0.6                 # share of the rigid-leg pelvis drop that is kept
+
+
+@dataclass
+class SyntheticGaits:
+    gaits: np.ndarray      # (N, T, 16, 3) float32
+    emotion: np.ndarray    # (N,) int64, canonical order
+    subject: np.ndarray    # (N,) int64
+    heading: np.ndarray    # (N,) float32, initial heading in degrees (0 in cycle mode)
+    fps: float
+    style: dict[str, np.ndarray]  # per-gait style parameters actually used, each (N,)
+
+
+def _check_emotions(emotions, n: int) -> np.ndarray:
+    e = np.asarray(emotions)
+    if e.shape != (n,):
+        raise ValueError(f"emotions must have shape ({n},), got {e.shape}")
+    if e.dtype == bool or not (np.issubdtype(e.dtype, np.integer) or np.issubdtype(e.dtype, np.floating)):
+        raise ValueError(f"emotions must be integer labels, got dtype {e.dtype}")
+    if np.issubdtype(e.dtype, np.floating) and not np.all(np.isfinite(e) & (e == np.round(e))):
+        raise ValueError("emotions must be integer labels")
+    e = e.astype(np.int64)
+    bad = (e < 0) | (e >= NUM_EMOTIONS)
+    if bad.any():
+        raise ValueError(f"emotion labels must be in 0..{NUM_EMOTIONS - 1} {EMOTIONS}, "
+                         f"got {int(e[bad][0])} at index {int(np.argmax(bad))}")
+    return e
+
+
+def _bump(x: np.ndarray, centre: float, kappa: float) -> np.ndarray:
+    """Smooth periodic bump in [0, 1] peaking at ``centre`` (von Mises shape)."""
+    return np.exp(kappa * (np.cos(x - centre) - 1.0))
+
+
+def _knee_flexion(phi: np.ndarray, swing: np.ndarray, stance: np.ndarray) -> np.ndarray:
+    """Knee flexion (rad, >= 0) over the leg phase ``phi`` (hip angle = A sin phi).
+
+    Heel strike is near phi = pi/2 (hip most flexed); the loading-response bump follows it
+    (~15 % of the cycle) and the big swing bump peaks just before mid-swing (~72 %)."""
+    return swing * _bump(phi, -0.2, 2.5) + stance * _bump(phi, 0.5 * np.pi + 0.95, 4.0)
+
+
+def _limb_dir(side: float, abduction: np.ndarray, flexion: np.ndarray) -> np.ndarray:
+    """Unit vector hanging down, swung forward (-z) by ``flexion`` and out to ``side`` (-1 left,
+    +1 right) by ``abduction``; both in rad, gravity-referenced."""
+    ca = np.cos(abduction)
+    return np.stack([side * np.sin(abduction) * np.ones_like(flexion),
+                     -ca * np.cos(flexion), -ca * np.sin(flexion)], -1)
+
+
+def _up_dir(lean: np.ndarray) -> np.ndarray:
+    """Unit vector up, tilted forward (-z) by ``lean`` rad."""
+    return np.stack([np.zeros_like(lean), np.cos(lean), -np.sin(lean)], -1)
+
+
+def _yaw(v: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rotate vectors ``(..., 3)`` about +y by ``angle`` rad (``skeleton.rotation_y`` convention)."""
+    c, s = np.cos(angle), np.sin(angle)
+    x, z = v[..., 0], v[..., 2]
+    return np.stack([c * x + s * z, v[..., 1], -s * x + c * z], -1)
+
+
+def _side_dir(side: float, yaw: np.ndarray, forward: np.ndarray | float = 0.0,
+              down: float = 0.0) -> np.ndarray:
+    """Unit vector out to ``side`` (-1 left, +1 right), turned ``forward`` (rad, toward -z, the
+    same for both sides), tilted ``down`` (rad), then yawed by ``yaw`` (rad, broadcast shape)."""
+    forward = np.broadcast_to(forward, np.shape(yaw))
+    v = np.stack([side * np.cos(forward) * np.cos(down), np.full(np.shape(yaw), -np.sin(down)),
+                  -np.sin(forward) * np.cos(down)], -1)
+    return _yaw(v, yaw)
+
+
+def _leg_angles(phi: np.ndarray, st: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Thigh angle from vertical (gravity-referenced, + = forward) and knee flexion (>= 0: the
+    knee flexes one way only; shin angle = thigh - knee), rad, for leg phase ``phi`` (n, P)."""
+    hip = _HIP_MEAN + st["hip_amplitude"][:, None] * np.sin(phi)
+    knee = _knee_flexion(phi, np.deg2rad(st["knee_flex"])[:, None], np.deg2rad(st["stance_knee"])[:, None])
+    return hip, knee
+
+
+def _reach(phi: np.ndarray, st: dict[str, np.ndarray], seg: dict[str, np.ndarray]) -> np.ndarray:
+    """How far below the hips the lower foot is, at left-leg phase ``phi`` (n, P)."""
+    def one(p):
+        hip, knee = _leg_angles(p, st)
+        vertical = seg["thigh"][:, None] * np.cos(hip) + seg["shin"][:, None] * np.cos(hip - knee)
+        return np.cos(_HIP_ADDUCTION) * vertical
+    return np.maximum(one(phi), one(phi + np.pi))
+
+
+def _pose_chunk(st: dict[str, np.ndarray], seg: dict[str, np.ndarray], phase0: np.ndarray,
+                t: np.ndarray, walk: dict[str, np.ndarray] | None) -> np.ndarray:
+    """Joint positions ``(n, T, 16, 3)`` float32 for one chunk of gaits (all arrays are per gait)."""
+    col = lambda a: np.asarray(a, np.float64)[:, None]  # noqa: E731  (n,) -> (n, 1) for broadcasting
+    rad = np.deg2rad
+    phi = 2.0 * np.pi * col(st["cadence"] / 2.0) * t[None, :] + col(phase0)  # left-leg phase (n, T)
+    phi_l, phi_r = phi, phi + np.pi                                           # legs in antiphase
+    two = 2.0 * phi  # the trunk nods once per step
+
+    th_l, kn_l = _leg_angles(phi_l, st)
+    th_r, kn_r = _leg_angles(phi_r, st)
+    pelvis_yaw = -col(rad(3.0 + 0.1 * st["arm_swing"])) * np.sin(phi)  # hip of the forward leg leads
+    girdle_yaw = col(rad(2.0 + 0.12 * st["arm_swing"])) * np.sin(phi)   # shoulders counter-rotate
+
+    # trunk: lean (with a small nod at each heel strike), thoracic flexion grows with the hunch
+    lean = col(rad(st["trunk_lean"])) - rad(1.0) * np.cos(two)
+    upper = lean + col(rad(0.5 * st["shoulder_hunch"]))
+    head = upper + col(rad(5.0 + st["head_pitch"]))
+    hunch = col(rad(st["shoulder_hunch"]))
+
+    # arms swing opposite to the same-side leg; elbows bend more on the forward swing
+    arm_amp = col(rad(st["arm_swing"]))
+    arm_mean = col(rad(2.0 + 0.3 * st["shoulder_hunch"]))
+    swing_l = -np.sin(phi - _ARM_LAG)
+    al_l, al_r = arm_mean + arm_amp * swing_l, arm_mean - arm_amp * swing_l
+    el0 = col(rad(st["elbow_flex"]))
+    el_l, el_r = el0 + 0.5 * arm_amp * (1.0 + swing_l) / 2.0, el0 + 0.5 * arm_amp * (1.0 - swing_l) / 2.0
+    abd = col(rad(st["arm_abduction"]))
+
+    drop = rad(4.0)  # shoulder joints sit a little below the neck joint
+    dirs = {  # unit direction of the bone ending at each joint; legs adduct toward the midline
+        1: _up_dir(lean), 2: _up_dir(upper), 3: _up_dir(head),
+        4: _side_dir(-1.0, girdle_yaw, hunch, drop), 5: _limb_dir(-1.0, abd, al_l),
+        6: _limb_dir(-1.0, abd, al_l + el_l),
+        7: _side_dir(1.0, girdle_yaw, hunch, drop), 8: _limb_dir(1.0, abd, al_r),
+        9: _limb_dir(1.0, abd, al_r + el_r),
+        10: _side_dir(-1.0, pelvis_yaw), 11: _limb_dir(1.0, _HIP_ADDUCTION, th_l),
+        12: _limb_dir(1.0, _HIP_ADDUCTION, th_l - kn_l),
+        13: _side_dir(1.0, pelvis_yaw), 14: _limb_dir(-1.0, _HIP_ADDUCTION, th_r),
+        15: _limb_dir(-1.0, _HIP_ADDUCTION, th_r - kn_r),
+    }
+    n, T = phi.shape
+    local = np.zeros((n, T, NUM_JOINTS, 3))
+    for j in range(1, NUM_JOINTS):  # parents precede children in PARENTS
+        local[:, :, j] = local[:, :, PARENTS[j]] + seg[_JOINT_SEGMENT[j]][:, None, None] * dirs[j]
+
+    if walk is None:  # root-centred cycle, already facing -z
+        return local.astype(np.float32)
+
+    # Pelvis height: the stance leg (the one reaching lowest) sets it, softened by COMPLIANCE (a
+    # rigid compass gait bobs more than people do; the rest is heel rise at double support), plus
+    # the style's bounce once per step, highest at mid-stance. The lowest foot is lifted by
+    # clearance - min(clearance) >= 0 over the stride: feet touch the floor once per step and
+    # never sink below it.
+    grid = np.linspace(0.0, 2.0 * np.pi, 49)[None, :-1] + col(phase0)
+
+    def lift(p):
+        return COMPLIANCE * _reach(p, st, seg) + col(st["bounce"]) * 0.5 * (1.0 + np.cos(2.0 * p))
+
+    clearance = (lift(grid) - _reach(grid, st, seg)).min(1, keepdims=True)
+    height = col(seg["ankle"]) + lift(phi) - clearance
+    sway = col(0.1 * seg["pelvis_half"]) * np.cos(phi)      # pelvis shifts over the stance foot
+
+    dt = t[1] - t[0]
+    hd = col(walk["heading"]) + col(walk["yaw_rate"]) * t + col(walk["yaw_wobble"] / walk["wobble_omega"]) * (
+        np.cos(col(walk["wobble_phase"])) - np.cos(col(walk["wobble_omega"]) * t + col(walk["wobble_phase"])))
+    h = rad(hd)
+    h_mid = rad(0.5 * (hd[:, 1:] + hd[:, :-1]))  # midpoint rule for the path integral
+    step = col(st["speed"]) * dt
+    x = np.concatenate([np.zeros((n, 1)), np.cumsum(-np.sin(h_mid) * step, 1)], 1)
+    z = np.concatenate([np.zeros((n, 1)), np.cumsum(-np.cos(h_mid) * step, 1)], 1)
+    # the path's mean lies at the random centre: coordinates stay small, so float32 keeps bone
+    # lengths constant to a few 1e-6 (relative) even for long walks
+    x = x - x.mean(1, keepdims=True) + col(walk["cx"])
+    z = z - z.mean(1, keepdims=True) + col(walk["cz"])
+    side = _yaw(np.stack([sway, 0.0 * sway, 0.0 * sway], -1), h)
+    root = np.stack([x, height, z], -1) + side
+    world = _yaw(local, h[:, :, None]) + root[:, :, None, :]
+    return world.astype(np.float32)
+
+
+def generate_gaits(n: int, seed: int = 0, *, frames: int = 75, fps: float = 30.0, mode: str = "cycle",
+                   emotions: np.ndarray | None = None, gaits_per_subject: int = 4,
+                   style_noise: float = 1.0) -> SyntheticGaits:
+    """Generate ``n`` procedural walkers; deterministic for a given seed and arguments.
+
+    ``emotions``: per-gait labels in ``skeleton.EMOTIONS`` order; None gives balanced labels
+    (0..3 cycled, then shuffled). Subjects each walk ``gaits_per_subject`` gaits (of different
+    emotions when the labels are balanced, like EWalk's actors). The same seed draws the same
+    walkers in both modes; "walk" only adds the trajectory. ``style["yaw_rate"]`` is the constant
+    part of the turning rate (deg/s), ``style["phase"]`` the initial gait phase (rad).
+    """
+    if mode not in MODES:
+        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n must be a positive integer, got {n!r}")
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 2:
+        raise ValueError(f"frames must be an integer >= 2, got {frames!r}")
+    if not np.isfinite(fps) or fps <= 0:
+        raise ValueError(f"fps must be positive, got {fps!r}")
+    if isinstance(gaits_per_subject, bool) or not isinstance(gaits_per_subject, (int, np.integer)) \
+            or gaits_per_subject < 1:
+        raise ValueError(f"gaits_per_subject must be a positive integer, got {gaits_per_subject!r}")
+    if not np.isfinite(style_noise) or style_noise < 0:
+        raise ValueError(f"style_noise must be >= 0, got {style_noise!r}")
+    n, frames, fps = int(n), int(frames), float(fps)
+    rng = np.random.default_rng(seed)
+
+    subject = np.arange(n, dtype=np.int64) // gaits_per_subject
+    if emotions is None:
+        emotion = np.arange(n, dtype=np.int64) % NUM_EMOTIONS
+        order = rng.permutation(n)  # shuffle gaits, keeping each subject's set of emotions
+        emotion, subject = emotion[order], subject[order]
+    else:
+        emotion = _check_emotions(emotions, n)
+    n_subj = int(subject.max()) + 1
+
+    # bodies: one height and set of proportions per subject
+    height = np.clip(rng.normal(1.70, 0.09, n_subj), 1.40, 2.05)
+    prop = np.clip(rng.normal(0.0, SEGMENT_NOISE, (n_subj, len(SEGMENTS))), -3 * SEGMENT_NOISE,
+                   3 * SEGMENT_NOISE)
+    body = {k: height * f * (1.0 + prop[:, i]) for i, (k, f) in enumerate(SEGMENTS.items())}
+    body["ankle"] = height * ANKLE_HEIGHT
+
+    # style = emotion mean + idiosyncratic subject offset + gait noise
+    z_subj = rng.standard_normal((n_subj, len(STYLE_NAMES)))
+    z_gait = rng.standard_normal((n, len(STYLE_NAMES)))
+    style: dict[str, np.ndarray] = {}
+    for i, (k, (means, sd_s, sd_g, (lo, hi))) in enumerate(STYLE_TABLE.items()):
+        v = np.asarray(means)[emotion] + style_noise * (sd_s * z_subj[subject, i] + sd_g * z_gait[:, i])
+        style[k] = np.clip(v, lo, hi)
+    # people walk faster by lengthening AND quickening their steps: CADENCE_SHARE of a gait's
+    # speed deviation goes into cadence, so fast walkers do not take implausibly long strides
+    v_mean = np.asarray(STYLE_TABLE["speed"][0])[emotion]
+    c_mean = np.asarray(STYLE_TABLE["cadence"][0])[emotion]
+    coupled = style["cadence"] + CADENCE_SHARE * (style["speed"] - v_mean) * c_mean / v_mean
+    style["cadence"] = np.clip(coupled, *STYLE_TABLE["cadence"][3])
+    leg = body["thigh"][subject] + body["shin"][subject]
+    step_len = style["speed"] / style["cadence"]
+    # feet are about 2 L cos(mean) sin(A) apart at heel strike: pick A so the steps cover the ground
+    sin_amp = step_len / (2.0 * leg * np.cos(_HIP_MEAN))
+    style["hip_amplitude"] = np.arcsin(np.clip(sin_amp, 0.05, np.sin(np.deg2rad(35))))
+    phase0 = rng.uniform(0.0, 2.0 * np.pi, n)
+
+    walk = None
+    heading = np.zeros(n)
+    if mode == "walk":
+        heading = rng.uniform(0.0, 360.0, n)
+        wobble = rng.uniform(0.0, 5.0, n)  # slowly varying yaw rate, |rate| <= 20 deg/s overall
+        walk = {
+            "heading": heading, "cx": rng.uniform(-2.0, 2.0, n), "cz": rng.uniform(-2.0, 2.0, n),
+            "yaw_rate": rng.uniform(-1.0, 1.0, n) * (_MAX_YAW_RATE - wobble), "yaw_wobble": wobble,
+            "wobble_omega": 2.0 * np.pi / rng.uniform(4.0, 10.0, n),
+            "wobble_phase": rng.uniform(0, 2 * np.pi, n),
+        }
+
+    t = np.arange(frames) / fps
+    gaits = np.empty((n, frames, NUM_JOINTS, 3), np.float32)
+    chunk = max(1, 200_000 // frames)  # bounded float64 temporaries, vectorised within a chunk
+    for a in range(0, n, chunk):
+        sl = slice(a, min(n, a + chunk))
+        st = {k: v[sl] for k, v in style.items()}
+        sg = {k: v[subject[sl]] for k, v in body.items()}
+        wk = None if walk is None else {k: v[sl] for k, v in walk.items()}
+        gaits[sl] = _pose_chunk(st, sg, phase0[sl], t, wk)
+
+    style["hip_amplitude"] = np.rad2deg(style["hip_amplitude"])
+    style.update(stride_length=2.0 * step_len, height=height[subject], phase=phase0,
+                 yaw_rate=np.zeros(n) if walk is None else walk["yaw_rate"])
+    return SyntheticGaits(gaits=gaits, emotion=emotion.astype(np.int64), subject=subject.astype(np.int64),
+                          heading=heading.astype(np.float32), fps=fps,
+                          style={k: np.asarray(v, np.float32) for k, v in style.items()})
+
+
+def synthetic_emotion_records(n: int = 2000, seed: int = 0, *, frames: int = 75, fps: float = 30.0,
+                              mode: str = "cycle", gaits_per_subject: int = 4, style_noise: float = 1.0,
+                              min_frames: int | None = None) -> ReadResult:
+    """``generate_gaits`` as a ``ReadResult`` of ``GaitRecord``s (balanced emotions).
+
+    With ``min_frames`` each record is a random window of random length in
+    ``[min_frames, frames]`` (seeded), mimicking EWalk's variable-length gaits.
+    """
+    if min_frames is not None:
+        if isinstance(min_frames, bool) or not isinstance(min_frames, (int, np.integer)) \
+                or not 1 <= min_frames <= frames:
+            raise ValueError(f"min_frames must be an integer in [1, frames={frames}], got {min_frames!r}")
+    g = generate_gaits(n, seed, frames=frames, fps=fps, mode=mode, gaits_per_subject=gaits_per_subject,
+                       style_noise=style_noise)
+    if min_frames is None:
+        length, start = np.full(n, frames), np.zeros(n, np.int64)
+    else:
+        crop = np.random.default_rng([seed, 1])  # own stream: cropping does not change the gaits
+        length = crop.integers(min_frames, frames + 1, n)
+        start = crop.integers(0, frames - length + 1)
+    records = []
+    for i in range(n):
+        e, s, L = int(g.emotion[i]), int(start[i]), int(length[i])
+        key = f"synthetic_{i:05d}_{EMOTIONS[e]}"
+        records.append(GaitRecord(
+            key=key, gait=np.ascontiguousarray(g.gaits[i, s:s + L]), mask=None, emotion=e, fps=g.fps,
+            subject=f"s{int(g.subject[i]):04d}", sequence=key, source="synthetic",
+            meta={"mode": mode, "heading": float(g.heading[i]), "start_frame": s,
+                  "style": {k: float(v[i]) for k, v in g.style.items()}}))
+    return ReadResult(records=records)
