@@ -15,7 +15,7 @@ def _source(n=40, t=(20, 75), labelled=True, subjects=None):
     def make():
         recs = []
         for i in range(n):
-            g = rng.normal(scale=0.1, size=(int(rng.integers(*t)), 16, 3)).astype(np.float32)
+            g = rng.normal(scale=0.01, size=(int(rng.integers(*t)), 16, 3)).astype(np.float32)
             g[:, 10] += [-0.2, 0, 0]; g[:, 13] += [0.2, 0, 0]     # hips: faces -z (heading 0)
             g[:, 4] += [-0.2, 0.5, 0]; g[:, 7] += [0.2, 0.5, 0]   # shoulders
             recs.append(GaitRecord(key=f"g{i:03d}", gait=g, emotion=i % 4 if labelled else -1,
@@ -48,8 +48,12 @@ def test_rotated_views_face_their_group():
         assert ds.jitter is jitter
         for i in range(16):
             it = ds[i]
-            heading = body_heading(it["gait"].numpy()).mean()
-            assert view_group(heading) == it["group"], (i, heading, it["group"])
+            heading = body_heading(it["gait"].numpy())                 # per frame
+            off = (heading - it["angle"] + 180) % 360 - 180
+            assert abs(off.mean()) < 2 and np.abs(off).max() < 8, (i, it["angle"])   # faces its view angle
+            assert view_group(it["angle"]) == it["group"]
+            if not jitter:
+                assert it["angle"] in (30, 110, 200, 300)
 
 
 def test_split_by_subject_keeps_subjects_together():

@@ -46,7 +46,7 @@ class ViewDataset(Dataset):
         gait = rotate_y(gait, angle, origin=gait[0, 0])
         emotion = int(self.emotions[g])
         return {"gait": torch.from_numpy(gait), "target": int(class_index(emotion, group)),
-                "emotion": emotion, "group": group}
+                "emotion": emotion, "group": group, "angle": angle}
 
 
 class EmotionDataModule(L.LightningDataModule):
