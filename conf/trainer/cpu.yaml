@@ -1,7 +1,7 @@
 _target_: lightning.pytorch.Trainer
 accelerator: cpu
 devices: 1
-max_epochs: 12
+max_epochs: 20
 log_every_n_steps: 10
 check_val_every_n_epoch: 1
 deterministic: false
