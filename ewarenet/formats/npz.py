@@ -1,0 +1,168 @@
+"""The generic ``.npz`` format for users' own gaits, and a writer so any reader's output can be saved in it.
+
+One file holds N gaits of a common padded length T:
+
+| array | shape | dtype | |
+| --- | --- | --- | --- |
+| ``gaits`` | (N, T, 16, C) | float | required; canonical joint order, C = 3 (metres, y up) or 2 (pixels) |
+| ``mask`` | (N, T, 16) | bool | optional, True where observed; NaN is allowed only where False |
+| ``length`` | (N,) | int | optional, valid frames per gait (the rest is padding) |
+| ``emotion`` | (N,) | int | optional, canonical order (happy, sad, angry, neutral), -1 = unknown |
+| ``track_id``, ``subject``, ``sequence`` | (N,) | str or int | optional grouping ids for leak-free splits |
+| ``fps`` | () | float | optional (else the reader's ``fps``) |
+
+A folder of such files is read file by file (sorted); keys are ``<file stem>/<track_id or index>``.
+numpy and the standard library only.
+"""
+from __future__ import annotations
+
+import logging
+import zipfile
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip
+from ..skeleton import NUM_EMOTIONS, NUM_JOINTS
+from .folder import check_on_error
+
+log = logging.getLogger(__name__)
+
+_ID_FIELDS = ("track_id", "subject", "sequence")
+KNOWN = ("gaits", "mask", "length", "emotion", "fps", *_ID_FIELDS)
+
+
+def _load(path: Path) -> dict:
+    if not path.is_file():
+        raise DataError(path, "file", "npz file not found")
+    if not zipfile.is_zipfile(path):       # np.load would otherwise try to unpickle it
+        raise DataError(path, "file", "not a readable .npz file (not a zip archive; truncated or another format?)")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return {k: z[k] for k in z.files}
+    except (zipfile.BadZipFile, EOFError, OSError) as e:
+        raise DataError(path, "file", f"not a readable .npz file ({e})") from None
+    except ValueError as e:       # object arrays need pickle, which we never enable
+        raise DataError(path, "file", f"cannot load without pickle ({e}); store ids as str or int arrays") from None
+
+
+def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") -> ReadResult:
+    path = Path(path)
+    check_on_error(on_error)
+    z = _load(path)
+    if "gaits" not in z:
+        raise DataError(path, "file", f"no 'gaits' array (found {sorted(z)})")
+    g = z["gaits"]
+    if g.ndim != 4 or g.shape[2] != NUM_JOINTS or g.shape[3] not in (2, 3):
+        raise DataError(path, "gaits", f"expected shape (N, T, 16, C) with C = 2 or 3, got {g.shape}")
+    if not np.issubdtype(g.dtype, np.number):
+        raise DataError(path, "gaits", f"non-numeric dtype {g.dtype}")
+    n, t = g.shape[:2]
+    unknown = sorted(set(z) - set(KNOWN))
+    if unknown:
+        log.warning("%s: ignoring unknown arrays %s", path, unknown)
+
+    def field(name, shape, kind):
+        if name not in z:
+            return None
+        a = z[name]
+        if a.shape != shape:
+            raise DataError(path, name, f"expected shape {shape}, got {a.shape}")
+        if kind == "int" and not np.issubdtype(a.dtype, np.integer):
+            raise DataError(path, name, f"expected integers, got dtype {a.dtype}")
+        if kind == "bool" and a.dtype != bool:
+            raise DataError(path, name, f"expected a boolean mask, got dtype {a.dtype}")
+        return a
+
+    mask = field("mask", (n, t, NUM_JOINTS), "bool")
+    length = field("length", (n,), "int")
+    emotion = field("emotion", (n,), "int")
+    ids = {k: field(k, (n,), "any") for k in _ID_FIELDS}
+    if "fps" in z:
+        f = z["fps"]
+        if f.shape != () or not np.isfinite(f) or float(f) <= 0:
+            raise DataError(path, "fps", f"expected a positive scalar, got {f!r}")
+        fps = float(f)
+    out = ReadResult([], [])
+    for i in range(n):
+        where = f"gaits[{i}]"
+        try:
+            ti = int(length[i]) if length is not None else t
+            if not 1 <= ti <= t:
+                raise DataError(path, f"length[{i}]", f"length {ti} outside [1, {t}]")
+            gi = np.asarray(g[i, :ti], dtype=np.float32)
+            mi = None if mask is None else mask[i, :ti].copy()
+            bad = ~np.isfinite(gi).all(-1)
+            if bad.any():
+                if mi is None or (bad & mi).any():
+                    fr, j = np.argwhere(bad if mi is None else bad & mi)[0]
+                    raise DataError(path, where, f"{int(bad.sum())} non-finite joints (first at frame {fr}, joint {j})"
+                                    + ("" if mi is None else " where the mask says observed"))
+                gi[bad] = 0.0                 # NaN only where unobserved: a hole, not an error
+            e = int(emotion[i]) if emotion is not None else UNKNOWN_EMOTION
+            if not (e == UNKNOWN_EMOTION or 0 <= e < NUM_EMOTIONS):
+                raise DataError(path, f"emotion[{i}]", f"emotion {e} is not -1 or 0..{NUM_EMOTIONS - 1}")
+            sid = {k: (str(v[i]) if v is not None else "") for k, v in ids.items()}
+            key = f"{path.stem}/{sid['track_id'] or i}"
+            out.records.append(GaitRecord(
+                key=key, gait=gi, mask=mi, emotion=e, fps=fps,
+                subject=sid["subject"] or sid["track_id"], sequence=sid["sequence"] or sid["track_id"],
+                source=str(path), meta={"index": i, "track_id": sid["track_id"]}))
+        except DataError as err:
+            if on_error == "raise":
+                raise
+            out.skipped.append(Skip(err.path, err.where, err.problem))
+    return out
+
+
+def read_npz_dir(root: str | Path, *, fps: float = 30.0, on_error: str = "raise") -> ReadResult:
+    """One ``.npz`` file, or every ``*.npz`` under a folder (recursive, sorted)."""
+    root = Path(root)
+    check_on_error(on_error)
+    if root.is_file():
+        return read_npz(root, fps=fps, on_error=on_error)
+    if not root.is_dir():
+        raise DataError(root, "", "no such file or folder (expected a .npz file or a folder of them)")
+    files = sorted(root.rglob("*.npz"))
+    if not files:
+        raise DataError(root, "", "no .npz files in this folder")
+    out = ReadResult([], [])
+    for f in files:
+        try:
+            r = read_npz(f, fps=fps, on_error=on_error)
+        except DataError as err:
+            if on_error == "raise":
+                raise
+            log.warning("skipping %s", err)
+            out.skipped.append(Skip(err.path, err.where, err.problem))
+            continue
+        out.records += r.records
+        out.skipped += r.skipped
+    return out
+
+
+def write_npz(path: str | Path, records: Sequence[GaitRecord]) -> Path:
+    """Save records (any reader's output) in the generic format, padded to the longest gait."""
+    if not records:
+        raise ValueError("no records to write")
+    cs = {r.gait.shape[-1] for r in records}
+    fpss = {float(r.fps) for r in records}
+    if len(cs) != 1:
+        raise ValueError(f"records mix coordinate sizes {sorted(cs)}; write them to separate files")
+    if len(fpss) != 1:
+        raise ValueError(f"records mix frame rates {sorted(fpss)}; write them to separate files")
+    n, t, c = len(records), max(r.num_frames for r in records), cs.pop()
+    gaits = np.zeros((n, t, NUM_JOINTS, c), np.float32)
+    mask = np.zeros((n, t, NUM_JOINTS), bool)
+    for i, r in enumerate(records):
+        gaits[i, :r.num_frames] = r.gait
+        mask[i, :r.num_frames] = True if r.mask is None else r.mask
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(
+        path, gaits=gaits, mask=mask, length=np.array([r.num_frames for r in records], np.int64),
+        emotion=np.array([r.emotion for r in records], np.int64), fps=np.float64(fpss.pop()),
+        track_id=np.array([r.key for r in records]), subject=np.array([r.subject or r.key for r in records]),
+        sequence=np.array([r.sequence or r.key for r in records]))
+    return path
