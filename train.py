@@ -1,4 +1,8 @@
-"""Train the Emotion Context Network: ``python train.py [overrides]`` (Hydra; see README).
+"""Train and evaluate a model: ``python train.py [overrides]`` (Hydra; see README).
+
+The default trains the Emotion Context Network on the synthetic walkers. Forecasting data
+(``data=ntu|posetrack|npz|synthetic_walks``) goes with a forecasting model; models with nothing to
+train (the zero- and constant-velocity baselines) are evaluated on validation and test directly.
 
 ``train(cfg)`` runs in-process too (tests call it with a composed config). A run directory holds
 ``config.yaml`` (resolved), ``checkpoints/`` (best on validation + last), ``tensorboard/``,
@@ -62,8 +66,13 @@ def train(cfg: DictConfig) -> dict:
 
     datamodule = hydra.utils.instantiate(cfg.data)
     task = hydra.utils.instantiate(cfg.model)
+    _check_pairing(datamodule, task, cfg)
+    monitor = cfg.checkpoint.monitor or task.monitor
+    mode = cfg.checkpoint.mode or task.monitor_mode
+    if not getattr(task, "trainable", True):
+        return _evaluate_only(cfg, run_dir, datamodule, task, t0)
     ckpt = ModelCheckpoint(dirpath=run_dir / "checkpoints", filename="best-{epoch:03d}",
-                           monitor=cfg.checkpoint.monitor, mode=cfg.checkpoint.mode, save_top_k=1, save_last=True)
+                           monitor=monitor, mode=mode, save_top_k=1, save_last=True)
     logger = TensorBoardLogger(save_dir=str(run_dir), name="tensorboard", version="", default_hp_metric=False)
     trainer = hydra.utils.instantiate(cfg.trainer, logger=logger, callbacks=[ckpt, LearningRateMonitor("epoch")],
                                       default_root_dir=str(run_dir))
@@ -75,7 +84,7 @@ def train(cfg: DictConfig) -> dict:
     metrics: dict = {"seed": int(cfg.seed), "config_hash": config_hash(cfg),
                      "choices": OmegaConf.to_container(cfg.choices, resolve=True),
                      "best_checkpoint": os.path.relpath(ckpt.best_model_path, run_dir) if ckpt.best_model_path else None,
-                     "best_val": {cfg.checkpoint.monitor: float(ckpt.best_model_score)}
+                     "best_val": {monitor: float(ckpt.best_model_score)}
                      if ckpt.best_model_score is not None else {},
                      "epochs_trained": int(trainer.current_epoch),
                      "resumed_from": os.path.relpath(resume_from, run_dir) if resume_from else None,
@@ -100,6 +109,38 @@ def train(cfg: DictConfig) -> dict:
     (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=1))
     log.info("run directory: %s", run_dir)
     log.info("test metrics: %s", json.dumps(metrics.get("test", {}), indent=1))
+    return metrics
+
+
+def _check_pairing(datamodule, task, cfg) -> None:
+    kind, wants = getattr(datamodule, "kind", None), getattr(task, "datamodule_kind", None)
+    if kind != wants:
+        raise ValueError(
+            f"data={cfg.choices.data} provides {kind} data but model={cfg.choices.model} needs {wants} data. "
+            "Emotion models (ecn_cpu, ecn_paper) train on labelled gaits (data=synthetic|ewalk|elmd|step_cvae); "
+            "forecasting models (zero_velocity, constant_velocity) run on windows "
+            "(data=synthetic_walks|ntu|posetrack|npz)")
+
+
+def _evaluate_only(cfg, run_dir: Path, datamodule, task, t0: float) -> dict:
+    """A model with no parameters (a baseline): no fit, no checkpoint; validation and test metrics."""
+    trainer = hydra.utils.instantiate(cfg.trainer, logger=TensorBoardLogger(save_dir=str(run_dir), name="tensorboard",
+                                                                            version="", default_hp_metric=False),
+                                      default_root_dir=str(run_dir), enable_checkpointing=False)
+    (val,) = trainer.validate(task, datamodule=datamodule)
+    metrics: dict = {"seed": int(cfg.seed), "config_hash": config_hash(cfg),
+                     "choices": OmegaConf.to_container(cfg.choices, resolve=True), "trained": False,
+                     "val": {k: float(v) for k, v in val.items()}}
+    if cfg.test:
+        (res,) = trainer.test(task, datamodule=datamodule)
+        metrics["test_split"] = datamodule.test_split
+        metrics["test"] = {k: float(v) for k, v in res.items()}
+    if trainer.is_global_zero:
+        datamodule.write_split(run_dir / "split.json")
+        metrics["data"] = datamodule.report
+        metrics["wall_time_s"] = round(time.time() - t0, 1)
+        (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=1))
+        log.info("run directory: %s", run_dir)
     return metrics
 
 

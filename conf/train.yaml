@@ -6,7 +6,6 @@ defaults:
   - _self_
   - experiment: null
 
-task_name: emotion
 seed: 0                 # one seed per run: model init, split, augmentation
 resume: false           # true: continue from <run dir>/checkpoints/last.ckpt (reuse hydra.run.dir)
 test: true              # evaluate the best-on-validation checkpoint on the test split
@@ -22,15 +21,15 @@ choices:                # recorded so evaluate.py can label table rows
   model: ${hydra:runtime.choices.model}
   experiment: ${oc.select:hydra:runtime.choices.experiment,null}
 
-checkpoint:
-  monitor: val/emotion_acc
-  mode: max
+checkpoint:             # null = the task's own (emotion: val/emotion_acc max; forecast: val/mpjpe min)
+  monitor: null
+  mode: null
 
 hydra:
   run:
-    dir: outputs/${task_name}/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: outputs/${hydra:runtime.choices.data}-${hydra:runtime.choices.model}/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:
-    dir: multirun/${task_name}/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: multirun/${hydra:runtime.choices.data}-${hydra:runtime.choices.model}/${now:%Y-%m-%d}/${now:%H-%M-%S}
     subdir: ${hydra.job.num}
   job:
     chdir: false

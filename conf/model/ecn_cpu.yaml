@@ -4,7 +4,7 @@ _target_: ewarenet.tasks.emotion.EmotionTask
 _convert_: all
 net:
   image_size: [32, 32]
-  gait_length: ${data.gait_length}
+  gait_length: ${oc.select:data.gait_length,75}
   center_root: true
   channels: [8, 16, 8]
   groups: 4

@@ -5,7 +5,7 @@ _target_: ewarenet.tasks.emotion.EmotionTask
 _convert_: all
 net:
   image_size: [244, 244]
-  gait_length: ${data.gait_length}
+  gait_length: ${oc.select:data.gait_length,75}
   center_root: true
   channels: [32, 64, 16]
   groups: 4

@@ -50,6 +50,8 @@ class ViewDataset(Dataset):
 
 
 class EmotionDataModule(L.LightningDataModule):
+    kind = "emotion"
+
     def __init__(self, source: Callable[[], ReadResult], *, name: str = "emotion", gait_length: int = 75,
                  split: str | Mapping[str, float] = "holdout", split_by: str = "key", seed: int = 0,
                  view_angles: Sequence[float] = PROXEMO_VIEW_ANGLES, jitter_angles: bool = True,

@@ -96,6 +96,8 @@ def window_starts(length: int, span: int, stride: int) -> np.ndarray:
 
 
 class ForecastDataModule(L.LightningDataModule):
+    kind = "forecast"
+
     def __init__(self, source: Callable[[], ReadResult], *, name: str = "forecast", fps: float = 30.0,
                  obs_frames: int = 30, pred_frames: int = 30, stride: int = 10, coords: str = "last_frame",
                  split: str | Mapping = "holdout", split_by: str = "subject", seed: int = 0,

@@ -25,6 +25,9 @@ def _metrics() -> MetricCollection:
 class EmotionTask(L.LightningModule):
     """Hyper-parameters are plain dicts (checkpoints load with ``weights_only=True``)."""
 
+    datamodule_kind = "emotion"
+    monitor, monitor_mode = "val/emotion_acc", "max"
+
     def __init__(self, net: dict, optim: dict, scheduler: dict | None = None, label_smoothing: float = 0.0):
         super().__init__()
         self.save_hyperparameters()
