@@ -98,7 +98,7 @@ def train(cfg: DictConfig) -> dict:
         return metrics
     datamodule.write_split(run_dir / "split.json")
     metrics["data"] = datamodule.report
-    if cfg.export:
+    if cfg.export and isinstance(task, EmotionTask):
         best = EmotionTask.load_from_checkpoint(ckpt.best_model_path, map_location="cpu")
         path = export_emotion_net(best.net, run_dir / "export", fps=datamodule.fps,
                                   extra={"source_checkpoint": metrics["best_checkpoint"],

@@ -39,6 +39,15 @@ def timed(fn, repeats: int, warmup: int = 2) -> float:
     return statistics.median(times)
 
 
+def _interpolate_embedding(gaits: torch.Tensor, size) -> torch.Tensor:
+    """The same embedding resized with F.interpolate, the obvious alternative, for comparison."""
+    x = gaits - gaits[:, :, :1]
+    x = x.permute(0, 3, 1, 2)
+    hi, lo = x.amax(dim=(2, 3), keepdim=True), x.amin(dim=(2, 3), keepdim=True)
+    img = (hi - x) * (255.0 / (hi - lo))
+    return torch.nn.functional.interpolate(img, size=tuple(size), mode="bilinear", align_corners=False)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20)
@@ -49,12 +58,14 @@ def main() -> None:
     gaits = torch.randn(256, 75, 16, 3)
     one = gaits[0].numpy()
     print("\ngait -> image (75 frames)")
-    print(f"{'size':>10} {'torch batch 256 (gaits/s)':>27} {'OpenCV one by one (gaits/s)':>29}")
+    print(f"{'size':>10} {'ours, batch 256':>16} {'F.interpolate, batch 256':>25} {'OpenCV, one by one':>19}  (gaits/s)")
     for size in ([244, 244], [32, 32]):
         with torch.inference_mode():
             t_batch = timed(lambda: gait_to_image(gaits, size), max(3, args.repeats // 4))
+            t_interp = timed(lambda: _interpolate_embedding(gaits, size), max(3, args.repeats // 4))
         t_cv = timed(lambda: gait_to_image_cv2(one, size), args.repeats * 5)
-        print(f"{size[0]:>4} x {size[1]:<4} {len(gaits) / t_batch:>27,.0f} {1 / t_cv:>29,.0f}")
+        print(f"{size[0]:>4} x {size[1]:<4} {len(gaits) / t_batch:>16,.0f} {len(gaits) / t_interp:>25,.0f} "
+              f"{1 / t_cv:>19,.0f}")
 
     print("\nECN forward latency per image (median, eager, inference mode)")
     print(f"{'network':>22} {'params':>9} {'batch 1 (ms)':>13} {'batch 64 (ms/img)':>18}")

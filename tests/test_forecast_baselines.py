@@ -16,8 +16,8 @@ def test_constant_velocity_is_exact_on_straight_lines_and_zero_velocity_freezes(
     g = _line(t=15)
     obs, fut = g[:, :10], g[:, 10:]
     mask = torch.ones(obs.shape[:3], dtype=torch.bool)
-    torch.testing.assert_close(ConstantVelocity(5)(obs, mask), fut)
-    zv = ZeroVelocity(5)(obs, mask)
+    torch.testing.assert_close(ConstantVelocity(5)(obs, mask, torch.zeros(3, 4)), fut)
+    zv = ZeroVelocity(5)(obs, mask, torch.zeros(3, 4))
     assert torch.equal(zv, obs[:, -1:].expand(-1, 5, -1, -1))
 
 
@@ -28,7 +28,7 @@ def test_baselines_use_the_last_observed_frame_of_each_joint():
     last = last_observed(g, mask)
     torch.testing.assert_close(last[:, 3], g[:, 7, 3])
     torch.testing.assert_close(last[:, 2], g[:, 9, 2])
-    assert torch.jit.script(ConstantVelocity(4))(g, mask).shape == (3, 4, 16, 3)
+    assert torch.jit.script(ConstantVelocity(4))(g, mask, torch.zeros(3, 4)).shape == (3, 4, 16, 3)
 
 
 def test_metrics_are_masked_l2_and_squared():

@@ -9,6 +9,7 @@ source:
   fps: 30.0             # used for files without an fps array
   on_error: raise       # raise | skip
 fps: 30.0
+channels: 3             # coordinates per joint the data must have (3 = xyz)
 obs_frames: 30
 pred_frames: 30
 stride: 10

@@ -19,6 +19,7 @@ source:
   progress: true
   cache_dir: ${paths.root_dir}/.ewarenet_cache
 fps: 30.0
+channels: 3             # coordinates per joint the data must have (3 = xyz)
 obs_frames: 30
 pred_frames: 30
 stride: 10

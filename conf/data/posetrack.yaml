@@ -19,6 +19,7 @@ source:
   progress: true
   cache_dir: ${paths.root_dir}/.ewarenet_cache
 fps: 30.0
+channels: 2             # image-space x, y
 obs_frames: 16          # PoseTrack training videos annotate about 30 consecutive frames
 pred_frames: 14         # (16 in / 14 out, as the SoMoF benchmark)
 stride: 2

@@ -13,6 +13,7 @@ source:
   gaits_per_subject: 4
   style_noise: 1.0
 fps: 30.0
+channels: 3             # coordinates per joint the data must have (3 = xyz)
 obs_frames: 30
 pred_frames: 30
 stride: 10

@@ -4,5 +4,7 @@ _convert_: all
 model:
   name: constant_velocity
   window: 5
+obs_frames: ${oc.select:data.obs_frames,30}
 pred_frames: ${oc.select:data.pred_frames,30}
+channels: ${oc.select:data.channels,3}
 horizons: [5, 10, 15, 30]

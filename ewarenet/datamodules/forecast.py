@@ -99,7 +99,7 @@ class ForecastDataModule(L.LightningDataModule):
     kind = "forecast"
 
     def __init__(self, source: Callable[[], ReadResult], *, name: str = "forecast", fps: float = 30.0,
-                 obs_frames: int = 30, pred_frames: int = 30, stride: int = 10, coords: str = "last_frame",
+                 channels: int | None = None, obs_frames: int = 30, pred_frames: int = 30, stride: int = 10, coords: str = "last_frame",
                  split: str | Mapping = "holdout", split_by: str = "subject", seed: int = 0,
                  min_observed: float = 0.5, batch_size: int = 64, eval_batch_size: int | None = None,
                  num_workers: int = 0):
@@ -117,6 +117,7 @@ class ForecastDataModule(L.LightningDataModule):
         self.min_observed = float(min_observed)
         self.batch_size, self.num_workers = int(batch_size), int(num_workers)
         self.eval_batch_size = int(eval_batch_size or 4 * batch_size)
+        self.expected_channels = None if channels is None else int(channels)
         self.channels: int | None = None
         self.stats: dict = {}
         self.report: dict = {}
@@ -150,6 +151,9 @@ class ForecastDataModule(L.LightningDataModule):
         if len(cs) != 1:
             raise ValueError(f"{self.name}: tracks mix coordinate sizes {sorted(cs)}")
         self.channels = cs.pop()
+        if self.expected_channels is not None and self.channels != self.expected_channels:
+            raise ValueError(f"{self.name}: the tracks have C = {self.channels} coordinates per joint, the config "
+                             f"says channels={self.expected_channels}")
         span = self.obs_frames + self.pred_frames
         tracks, masks, keep = [], [], []
         short = 0

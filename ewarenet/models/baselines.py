@@ -1,7 +1,7 @@
 """Forecasting baselines that any learned forecaster must beat (plain, scriptable nn.Modules).
 
-All take observed gaits ``(N, T_obs, J, C)`` with a mask ``(N, T_obs, J)`` and return the future
-``(N, T_pred, J, C)``.
+All share the forecasters' interface: observed gaits ``(N, T_obs, J, C)``, their mask
+``(N, T_obs, J)`` and emotion probabilities ``(N, 4)`` (ignored here) -> the future ``(N, T_pred, J, C)``.
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ class ZeroVelocity(nn.Module):
         super().__init__()
         self.pred_frames = int(pred_frames)
 
-    def forward(self, obs: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    def forward(self, obs: torch.Tensor, mask: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
         return last_observed(obs, mask)[:, None].expand(-1, self.pred_frames, -1, -1).contiguous()
 
 
@@ -35,7 +35,7 @@ class ConstantVelocity(nn.Module):
         super().__init__()
         self.pred_frames, self.window = int(pred_frames), int(window)
 
-    def forward(self, obs: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    def forward(self, obs: torch.Tensor, mask: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
         w = min(self.window, obs.shape[1] - 1)
         recent = obs[:, -w - 1:]
         ok = (mask[:, -w - 1:][:, 1:] & mask[:, -w - 1:][:, :-1]).unsqueeze(-1).float()

@@ -1,11 +1,20 @@
-"""Forecasting task: evaluates (and, from the learned forecasters on, trains) a model on windows.
+"""Forecasting task: trains and evaluates any forecasting model on (observed, future) windows.
 
-Until the learned forecaster lands, the models here are the zero- and constant-velocity
-baselines, which have nothing to train: ``train.py`` then evaluates them on validation and test.
-Metrics (see ``ewarenet.metrics``): mpjpe (the paper's 'MSE') and mse per future step and
-averaged, at the horizons in ``horizons`` (frames), and root ADE / FDE.
+Inside the task, positions are normalised with the training split's per-joint statistics
+(``(x - mean) / std``, stored as buffers so checkpoints and exports carry them); models see and
+predict normalised coordinates; losses are masked MSE in normalised space; metrics are computed
+back in the data's units (metres or pixels). Validation and test always decode free-running
+(what users get), never teacher-forced.
+
+Emotion for the gate (``emotion_source``): ``labels`` (the dataset's own, one-hot; unlabelled
+windows get a uniform vector), ``ecn`` (the exported emotion network ``ecn.pt`` run on the
+observed window, how NTU and PoseTrack get emotion), or ``none`` (uniform).
+Metrics (``ewarenet.metrics``): mpjpe (the paper's 'MSE') and mse, averaged and per horizon in
+``horizons`` (frames), and root ADE / FDE.
 """
 from __future__ import annotations
+
+from pathlib import Path
 
 import lightning as L
 import torch
@@ -13,8 +22,29 @@ from torchmetrics import Metric
 
 from ewarenet.metrics import per_step_errors
 from ewarenet.models.baselines import ConstantVelocity, ZeroVelocity
+from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig
+from ewarenet.skeleton import NUM_EMOTIONS, NUM_JOINTS
+from ewarenet.tasks.optim import build_optimizer
 
-MODELS = {"zero_velocity": ZeroVelocity, "constant_velocity": ConstantVelocity}
+EMOTION_SOURCES = ("labels", "ecn", "none")
+
+
+def build_model(spec: dict, obs_frames: int, pred_frames: int, channels: int) -> torch.nn.Module:
+    spec = dict(spec)
+    name = spec.pop("name")
+    if name == "zero_velocity":
+        return ZeroVelocity(pred_frames)
+    if name == "constant_velocity":
+        return ConstantVelocity(pred_frames, **spec)
+    if name == "transformer":
+        return EmotionForecaster(ForecasterConfig(obs_frames=obs_frames, pred_frames=pred_frames, channels=channels,
+                                                  joints=NUM_JOINTS, **spec))
+    if name in ("gru", "dct_mlp"):
+        from ewarenet.models import seq_baselines as sb
+
+        cls, cfg_cls = (sb.GRUSeq2Seq, sb.GRUSeq2SeqConfig) if name == "gru" else (sb.DCTMLP, sb.DCTMLPConfig)
+        return cls(cfg_cls(obs_frames=obs_frames, pred_frames=pred_frames, channels=channels, joints=NUM_JOINTS, **spec))
+    raise ValueError(f"unknown forecasting model {name!r} (zero_velocity, constant_velocity, transformer, gru, dct_mlp)")
 
 
 class ForecastErrors(Metric):
@@ -30,8 +60,7 @@ class ForecastErrors(Metric):
             getattr(self, name).add_(v.double())
 
     def compute(self) -> dict:
-        step = self.l2 / self.n.clamp(min=1)
-        return {"mpjpe_step": step, "mse_step": self.sq / self.n.clamp(min=1),
+        return {"mpjpe_step": self.l2 / self.n.clamp(min=1), "mse_step": self.sq / self.n.clamp(min=1),
                 "mpjpe": self.l2.sum() / self.n.sum().clamp(min=1), "mse": self.sq.sum() / self.n.sum().clamp(min=1),
                 "ade": self.root.sum() / self.n_root.sum().clamp(min=1),
                 "fde": self.root[-1] / self.n_root[-1].clamp(min=1)}
@@ -41,26 +70,79 @@ class ForecastTask(L.LightningModule):
     datamodule_kind = "forecast"
     monitor, monitor_mode = "val/mpjpe", "min"
 
-    def __init__(self, model: dict, pred_frames: int, horizons: list[int] | None = None):
+    def __init__(self, model: dict, obs_frames: int = 30, pred_frames: int = 30, channels: int = 3,
+                 horizons: list[int] | None = None, emotion_source: str = "labels", ecn_path: str | None = None,
+                 optim: dict | None = None, scheduler: dict | None = None):
         super().__init__()
+        if emotion_source not in EMOTION_SOURCES:
+            raise ValueError(f"emotion_source must be one of {EMOTION_SOURCES}, got {emotion_source!r}")
+        if emotion_source == "ecn" and not ecn_path:
+            raise ValueError("emotion_source=ecn needs ecn_path: the exported emotion network (export/ecn.pt)")
         self.save_hyperparameters()
-        spec = dict(model)
-        name = spec.pop("name")
-        if name not in MODELS:
-            raise ValueError(f"unknown forecasting model {name!r}; known: {sorted(MODELS)}")
-        self.model = MODELS[name](pred_frames=pred_frames, **spec)
+        self.model = build_model(model, obs_frames, pred_frames, channels)
         self.horizons = [h for h in (horizons or [5, 10, 15, 30]) if 1 <= h <= pred_frames]
+        self.register_buffer("norm_mean", torch.zeros(NUM_JOINTS, channels))
+        self.register_buffer("norm_std", torch.ones(NUM_JOINTS, channels))
         self.errors = torch.nn.ModuleDict({s: ForecastErrors(pred_frames) for s in ("val", "test")})
+        self._ecn = None
 
     @property
     def trainable(self) -> bool:
-        return any(p.requires_grad for p in self.parameters())
+        return any(p.requires_grad for p in self.model.parameters())
 
-    def forward(self, obs, obs_mask):
-        return self.model(obs, obs_mask)
+    def setup(self, stage: str) -> None:
+        dm = getattr(self.trainer, "datamodule", None) if self._trainer is not None else None
+        if stage == "fit" and dm is not None and getattr(dm, "stats", None):
+            if dm.channels != self.hparams.channels:
+                raise ValueError(f"the data has C = {dm.channels} coordinates but the model was built for "
+                                 f"channels={self.hparams.channels}")
+            self.norm_mean.copy_(torch.tensor(dm.stats["position_mean"]))
+            self.norm_std.copy_(torch.tensor(dm.stats["position_std"]))
+
+    # --- emotion ------------------------------------------------------------------------------
+    def emotion(self, batch) -> torch.Tensor:
+        n = batch["obs"].shape[0]
+        uniform = torch.full((n, NUM_EMOTIONS), 1.0 / NUM_EMOTIONS, device=batch["obs"].device)
+        src = self.hparams.emotion_source
+        if src == "none":
+            return uniform
+        if src == "labels":
+            lab = batch["emotion"]
+            one_hot = torch.nn.functional.one_hot(lab.clamp(min=0), NUM_EMOTIONS).float()
+            return torch.where((lab >= 0).unsqueeze(1), one_hot, uniform)
+        if self._ecn is None:
+            path = Path(self.hparams.ecn_path)
+            if not path.is_file():
+                raise FileNotFoundError(f"emotion_source=ecn: no exported emotion network at {path}")
+            self._ecn = torch.jit.load(str(path), map_location="cpu").eval()
+        with torch.no_grad():
+            probs, _ = self._ecn(batch["obs"].float().cpu())
+        return probs.to(batch["obs"].device)
+
+    # --- model in normalised coordinates --------------------------------------------------------
+    def normalise(self, x: torch.Tensor) -> torch.Tensor:
+        return (x - self.norm_mean) / self.norm_std
+
+    def denormalise(self, x: torch.Tensor) -> torch.Tensor:
+        return x * self.norm_std + self.norm_mean
+
+    def forward(self, obs: torch.Tensor, obs_mask: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
+        return self.denormalise(self.model(self.normalise(obs), obs_mask, emotion))
+
+    def training_step(self, batch, batch_idx):
+        obs_n, fut_n = self.normalise(batch["obs"]), self.normalise(batch["future"])
+        e = self.emotion(batch)
+        if isinstance(self.model, EmotionForecaster):
+            pred = self.model(obs_n, batch["obs_mask"], e, fut_n)      # teacher forcing when autoregressive
+        else:
+            pred = self.model(obs_n, batch["obs_mask"], e)
+        m = batch["future_mask"].unsqueeze(-1).float()
+        loss = (((pred - fut_n) ** 2) * m).sum() / (m.sum() * pred.shape[-1]).clamp(min=1)
+        self.log("train/loss", loss, on_step=False, on_epoch=True, prog_bar=True, batch_size=len(pred), sync_dist=True)
+        return loss
 
     def _eval_step(self, batch, split):
-        pred = self(batch["obs"], batch["obs_mask"])
+        pred = self(batch["obs"], batch["obs_mask"], self.emotion(batch))
         self.errors[split].update(pred, batch["future"], batch["future_mask"])
 
     def _eval_epoch_end(self, split):
@@ -70,6 +152,7 @@ class ForecastTask(L.LightningModule):
         for h in self.horizons:
             logs[f"{split}/mpjpe@{h}"] = e["mpjpe_step"][h - 1].float()
             logs[f"{split}/mse@{h}"] = e["mse_step"][h - 1].float()
+        self.log(f"{split}/mpjpe", logs.pop(f"{split}/mpjpe"), prog_bar=True, sync_dist=True)
         self.log_dict(logs, sync_dist=True)
 
     def validation_step(self, batch, batch_idx):
@@ -85,4 +168,7 @@ class ForecastTask(L.LightningModule):
         self._eval_epoch_end("test")
 
     def configure_optimizers(self):
-        return None
+        if not self.trainable:
+            return None
+        return build_optimizer(self.parameters(), self.hparams.optim or {"name": "adamw", "lr": 1e-3},
+                               self.hparams.scheduler)
