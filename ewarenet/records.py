@@ -21,6 +21,9 @@ class DataError(ValueError):
         self.path, self.where, self.problem = str(path), str(where), str(problem)
         super().__init__(f"{self.path}: {self.where}: {self.problem}" if where else f"{self.path}: {self.problem}")
 
+    def __reduce__(self):  # picklable, so errors cross process pools intact
+        return (type(self), (self.path, self.where, self.problem))
+
 
 @dataclass
 class GaitRecord:

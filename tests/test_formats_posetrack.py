@@ -396,7 +396,7 @@ def test_dir_split_and_on_error(tmp_path):
     res = read_posetrack_dir(tmp_path, on_error="skip", progress=False)
     assert len(res.records) == 4 * 3
     file_skips = [s for s in res.skipped if s.path == str(bad)]
-    assert len(file_skips) == 1 and file_skips[0].where == "annotations[0]"
+    assert len(file_skips) == 1 and file_skips[0].where == "file" and file_skips[0].reason.startswith("annotations[0]: ")
     assert "000001" not in {r.sequence for r in res.records}
     with pytest.raises(ValueError):
         read_posetrack_dir(tmp_path, on_error="ignore")

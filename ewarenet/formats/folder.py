@@ -73,7 +73,9 @@ def _merge(out: ReadResult, results, files, on_error) -> None:
             if on_error == "raise":
                 raise err
             log.warning("skipping %s", err)
-            out.skipped.append(Skip(err.path, err.where or "file", err.problem))
+            # a file-level skip: the whole file is gone, whatever line its error was on
+            reason = f"{err.where}: {err.problem}" if err.where and err.where != "file" else err.problem
+            out.skipped.append(Skip(err.path, "file", reason))
             continue
         out.records.extend(res.records)
         out.skipped.extend(res.skipped)

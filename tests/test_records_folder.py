@@ -1,0 +1,62 @@
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ewarenet.formats.folder import cached, read_files
+from ewarenet.records import DataError, GaitRecord, ReadResult, check_gait
+
+
+def test_data_error_pickles_intact():
+    e = pickle.loads(pickle.dumps(DataError("a/b.h5", "key 'x'", "NaN")))
+    assert isinstance(e, DataError) and (e.path, e.where, e.problem) == ("a/b.h5", "key 'x'", "NaN")
+    assert str(e) == "a/b.h5: key 'x': NaN"
+
+
+def _reader(path: Path) -> ReadResult:      # module level: picklable for the process pool
+    text = path.read_text()
+    if text.startswith("bad"):
+        raise DataError(path, "line 1", "bad header")
+    return ReadResult([GaitRecord(key=path.stem, gait=np.zeros((2, 16, 3), np.float32))])
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_read_files_skip_keeps_good_files_and_raise_stops(tmp_path, workers):
+    files = []
+    for i in range(10):
+        f = tmp_path / f"f{i}.txt"
+        f.write_text("bad" if i == 3 else "ok")
+        files.append(f)
+    res = read_files(_reader, files, on_error="skip", workers=workers, progress=False)
+    assert [r.key for r in res.records] == [f"f{i}" for i in range(10) if i != 3]
+    assert [(s.where, s.reason) for s in res.skipped] == [("file", "line 1: bad header")]
+    with pytest.raises(DataError, match="f3.txt: line 1: bad header"):
+        read_files(_reader, files, on_error="raise", workers=workers, progress=False)
+
+
+def test_cache_is_keyed_by_version_and_rebuilt_when_corrupt(tmp_path):
+    f = tmp_path / "a.txt"
+    f.write_text("ok")
+    calls = []
+
+    def build():
+        calls.append(1)
+        return _reader(f)
+    cache = tmp_path / "cache"
+    for version, expected_calls in ((1, 1), (1, 1), (2, 2)):
+        res = cached("t", version, {"x": 1}, [f], tmp_path, cache, build)
+        assert len(calls) == expected_calls and res.records[0].key == "a"
+    for p in cache.glob("*.pkl"):
+        p.write_bytes(b"garbage")
+    cached("t", 2, {"x": 1}, [f], tmp_path, cache, build)
+    assert len(calls) == 3
+
+
+def test_check_gait_names_the_place():
+    g = np.zeros((5, 16, 3))
+    g[2, 7, 1] = np.inf
+    with pytest.raises(DataError, match=r"x.h5: k: 1 non-finite coordinates \(first at frame 2, joint 7\)"):
+        check_gait(g, "x.h5", "k")
+    with pytest.raises(DataError, match=r"expected shape \(T, 16, 3\)"):
+        check_gait(np.zeros((5, 15, 3)), "x.h5", "k")
