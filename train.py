@@ -1,8 +1,10 @@
 """Train and evaluate a model: ``python train.py [overrides]`` (Hydra; see README).
 
-The default trains the Emotion Context Network on the synthetic walkers. Forecasting data
-(``data=ntu|posetrack|npz|synthetic_walks``) goes with a forecasting model; models with nothing to
-train (the zero- and constant-velocity baselines) are evaluated on validation and test directly.
+With no arguments this is the intent pipeline: the Emotion Context Network is trained first (the
+``ecn`` block of the config, into ``<run>/ecn/``), then the emotion-gated forecaster on the
+synthetic walkers with emotion from that network; ``export/`` gets ``ecn.pt``, ``forecaster.pt``
+and ``intent.pt``. ``model=ecn_cpu data=<emotion data>`` trains the emotion network alone.
+Models with nothing to train (zero / constant velocity) are evaluated on validation and test.
 
 ``train(cfg)`` runs in-process too (tests call it with a composed config). A run directory holds
 ``config.yaml`` (resolved), ``checkpoints/`` (best on validation + last), ``tensorboard/``,
@@ -29,6 +31,7 @@ from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
 from ewarenet.export import export_emotion_net, load_artifact  # noqa: E402
 from ewarenet.tasks.emotion import EmotionTask  # noqa: E402
+from ewarenet.tasks.forecast import ForecastTask  # noqa: E402
 
 log = logging.getLogger("train")
 
@@ -66,6 +69,12 @@ def train(cfg: DictConfig) -> dict:
 
     datamodule = hydra.utils.instantiate(cfg.data)
     task = hydra.utils.instantiate(cfg.model)
+    emotion_stage = None
+    if isinstance(task, ForecastTask) and task.hparams.emotion_source == "ecn" and not task.hparams.ecn_path:
+        emotion_stage = _train_emotion_stage(cfg, run_dir)
+        cfg.model.ecn_path = str(run_dir / "ecn" / "export" / "ecn.pt")
+        L.seed_everything(int(cfg.seed), workers=True)
+        task = hydra.utils.instantiate(cfg.model)
     _check_pairing(datamodule, task, cfg)
     monitor = cfg.checkpoint.monitor or task.monitor
     mode = cfg.checkpoint.mode or task.monitor_mode
@@ -89,6 +98,8 @@ def train(cfg: DictConfig) -> dict:
                      "epochs_trained": int(trainer.current_epoch),
                      "resumed_from": os.path.relpath(resume_from, run_dir) if resume_from else None,
                      "started_at_epoch": start.epoch}
+    if emotion_stage is not None:
+        metrics["emotion_stage"] = {k: emotion_stage.get(k) for k in ("test", "best_checkpoint", "config_hash")}
     if cfg.test:
         # the checkpoint was chosen on validation only; this is its one look at the test split
         (results,) = trainer.test(task, datamodule=datamodule, ckpt_path="best")
@@ -105,11 +116,56 @@ def train(cfg: DictConfig) -> dict:
                                          "config_hash": metrics["config_hash"], "seed": metrics["seed"],
                                          "trained_on": datamodule.name})
         metrics["export"] = {"path": os.path.relpath(path, run_dir), "max_abs_diff_vs_eager": _parity(best.net, path)}
+    if cfg.export and isinstance(task, ForecastTask):
+        metrics["export"] = _export_forecaster(ckpt.best_model_path, run_dir, datamodule, metrics)
     metrics["wall_time_s"] = round(time.time() - t0, 1)
     (run_dir / "metrics.json").write_text(json.dumps(metrics, indent=1))
     log.info("run directory: %s", run_dir)
     log.info("test metrics: %s", json.dumps(metrics.get("test", {}), indent=1))
     return metrics
+
+
+def _train_emotion_stage(cfg: DictConfig, run_dir: Path) -> dict:
+    """Stage 1: train the emotion network the forecaster's gate will read, into ``<run>/ecn/``.
+    Done once: a resumed pipeline whose stage 1 finished reuses it."""
+    stage_dir = run_dir / "ecn"
+    if (stage_dir / "metrics.json").is_file() and (stage_dir / "export" / "ecn.pt").is_file():
+        log.info("emotion stage already trained: %s", stage_dir)
+        return json.loads((stage_dir / "metrics.json").read_text())
+    stage = OmegaConf.create(OmegaConf.to_container(cfg, resolve=False))
+    stage.data, stage.model = cfg.ecn.data, cfg.ecn.model
+    stage.trainer.max_epochs = cfg.ecn.max_epochs
+    stage.paths.output_dir = str(stage_dir)
+    stage.choices = cfg.ecn.choices
+    stage.resume = bool(cfg.resume) and (stage_dir / "checkpoints" / "last.ckpt").is_file()
+    stage.export = True
+    log.info("training the emotion network first (%s)", stage_dir)
+    return train(stage)
+
+
+def _export_forecaster(best_path: str, run_dir: Path, datamodule, metrics: dict) -> dict:
+    """forecaster.pt and intent.pt (with the stage-1 ecn.pt inside and copied beside them)."""
+    import shutil
+
+    from ewarenet.export import export_intent, load_artifact
+
+    best = ForecastTask.load_from_checkpoint(best_path, map_location="cpu").eval()
+    ecn_path = best.hparams.ecn_path
+    emotion_net = None
+    out = run_dir / "export"
+    if ecn_path and Path(ecn_path).is_file() and datamodule.channels == 3:
+        emotion_net, ecn_manifest = load_artifact(ecn_path)
+        out.mkdir(parents=True, exist_ok=True)
+        if Path(ecn_path).resolve() != (out / "ecn.pt").resolve():
+            shutil.copy(ecn_path, out / "ecn.pt")
+            index = json.loads((out / "manifest.json").read_text()) if (out / "manifest.json").is_file() else {}
+            index["ecn.pt"] = ecn_manifest
+            (out / "manifest.json").write_text(json.dumps(index, indent=1))
+    paths = export_intent(best, out, coords=datamodule.coords, fps=datamodule.fps, stats=datamodule.stats,
+                          emotion_net=emotion_net,
+                          extra={"config_hash": metrics["config_hash"], "seed": metrics["seed"],
+                                 "source_checkpoint": metrics["best_checkpoint"], "trained_on": datamodule.name})
+    return {name: os.path.relpath(p, run_dir) for name, p in paths.items()}
 
 
 def _check_pairing(datamodule, task, cfg) -> None:

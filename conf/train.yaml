@@ -1,8 +1,10 @@
 # python train.py [group=option ...] [key=value ...]     (see README "Configuration")
 defaults:
-  - data: synthetic
-  - model: ecn_cpu
+  - data: synthetic_walks     # what the main model trains on
+  - model: transformer        # the emotion-gated forecaster (emotion from an ECN trained first)
   - trainer: cpu
+  - data@ecn.data: synthetic  # the emotion network's data and model, for forecasters whose
+  - model@ecn.model: ecn_cpu  # emotion_source is ecn and that have no ecn_path yet
   - _self_
   - experiment: null
 
@@ -20,6 +22,12 @@ choices:                # recorded so evaluate.py can label table rows
   data: ${hydra:runtime.choices.data}
   model: ${hydra:runtime.choices.model}
   experiment: ${oc.select:hydra:runtime.choices.experiment,null}
+
+ecn:                    # stage 1 of the intent pipeline (python train.py with no arguments)
+  max_epochs: 20
+  choices:
+    data: ${hydra:runtime.choices.data@ecn.data}
+    model: ${hydra:runtime.choices.model@ecn.model}
 
 checkpoint:             # null = the task's own (emotion: val/emotion_acc max; forecast: val/mpjpe min)
   monitor: null

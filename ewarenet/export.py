@@ -1,14 +1,15 @@
 """TorchScript artifacts with manifests: what downstream consumers load with ``torch.jit.load`` alone.
 
-An artifact is ``<name>.pt`` (TorchScript, with the manifest embedded as the extra file
-``manifest.json``) plus the same manifest beside it as ``manifest.json`` for humans and tools.
+An artifact is ``<name>.pt``: TorchScript with its manifest embedded as the extra file
+``manifest.json``, so the file alone says what it expects and returns. The export folder's
+``manifest.json`` indexes every artifact in it: ``{"ecn.pt": {...}, "intent.pt": {...}}``.
 """
 from __future__ import annotations
 
 import datetime as _dt
 import json
 from pathlib import Path
-from typing import Tuple
+from typing import Optional, Tuple
 
 import torch
 from torch import nn
@@ -63,14 +64,16 @@ def emotion_manifest(net: EmotionNet, *, fps: float | None, extra: dict | None =
 
 
 def save_artifact(module: nn.Module, manifest: dict, out_dir: str | Path, name: str) -> Path:
-    """Script ``module`` and write ``<out_dir>/<name>.pt`` and ``<out_dir>/manifest.json``."""
+    """Script ``module``, write ``<out_dir>/<name>.pt`` and add its manifest to ``<out_dir>/manifest.json``."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     scripted = torch.jit.script(module.eval())
-    text = json.dumps(manifest, indent=1)
     path = out / f"{name}.pt"
-    torch.jit.save(scripted, str(path), _extra_files={"manifest.json": text})
-    (out / "manifest.json").write_text(text)
+    torch.jit.save(scripted, str(path), _extra_files={"manifest.json": json.dumps(manifest, indent=1)})
+    index_path = out / "manifest.json"
+    index = json.loads(index_path.read_text()) if index_path.is_file() else {}
+    index[path.name] = manifest
+    index_path.write_text(json.dumps(index, indent=1))
     return path
 
 
@@ -84,3 +87,128 @@ def load_artifact(path: str | Path) -> tuple[torch.jit.ScriptModule, dict]:
     files = {"manifest.json": ""}
     module = torch.jit.load(str(path), map_location="cpu", _extra_files=files)
     return module.eval(), json.loads(files["manifest.json"] or "{}")
+
+
+class IntentArtifact(nn.Module):
+    """Observed gaits ``(N, T_obs, 16, C)`` (+ optional mask ``(N, T_obs, 16)``) ->
+    (emotion probabilities ``(N, 4)``, view-group probabilities ``(N, 4)``, future gaits
+    ``(N, T_pred, 16, C)``), in the coordinates the gaits were given in.
+
+    Inside: the emotion network (``ecn.pt``, or any module mapping gaits to (emotion, view)
+    probabilities) when there is one for these coordinates, the forecaster's coordinate frame, its
+    normalisation and its decoding. Without an emotion network (``emotion_net=None``, e.g. 2D data)
+    emotion and view are uniform and the forecaster gets a uniform emotion.
+    """
+
+    def __init__(self, forecaster: nn.Module, norm_mean: torch.Tensor, norm_std: torch.Tensor, *,
+                 obs_frames: int, channels: int, coords: str, emotion_net: nn.Module | None):
+        super().__init__()
+        if coords not in ("last_frame", "global", "root_relative"):
+            raise ValueError(f"unknown coords {coords!r}")
+        self.forecaster = forecaster
+        self.register_buffer("norm_mean", norm_mean.detach().clone().float())
+        self.register_buffer("norm_std", norm_std.detach().clone().float())
+        self.obs_frames, self.channels = int(obs_frames), int(channels)
+        self.coords = coords
+        self.has_ecn = emotion_net is not None and channels == 3
+        self.emotion_net = emotion_net if self.has_ecn else NoEmotion()
+
+    def _check(self, gaits: torch.Tensor, mask: Optional[torch.Tensor]) -> torch.Tensor:
+        if gaits.dim() != 4 or gaits.size(2) != 16 or gaits.size(3) != self.channels:
+            raise RuntimeError("expected observed gaits of shape (N, T_obs, 16, " + str(self.channels) + "), got "
+                               + str(list(gaits.shape)))
+        if gaits.size(1) != self.obs_frames:
+            raise RuntimeError("this model observes exactly T_obs = " + str(self.obs_frames) + " frames, got "
+                               + str(gaits.size(1)) + "; pass the last " + str(self.obs_frames) + " frames")
+        if gaits.size(0) < 1:
+            raise RuntimeError("need at least one pedestrian")
+        if mask is None:
+            m = torch.ones(gaits.shape[:3], dtype=torch.bool, device=gaits.device)
+        else:
+            if list(mask.shape) != list(gaits.shape[:3]):
+                raise RuntimeError("mask must have shape " + str(list(gaits.shape[:3])) + ", got " + str(list(mask.shape)))
+            m = mask.to(torch.bool)
+        finite = torch.isfinite(gaits).all(-1)
+        if bool((m & ~finite).any()):
+            raise RuntimeError("observed joints contain NaN or inf; mark unobserved joints False in the mask")
+        return m
+
+    def predict(self, gaits: torch.Tensor, m: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
+        g = torch.where(m.unsqueeze(-1), gaits, torch.zeros_like(gaits)).float()
+        origin = torch.zeros_like(g[:, :1, :1])
+        if self.coords == "last_frame":
+            origin = g[:, -1:, :1]
+        elif self.coords == "root_relative":
+            origin = g[:, :, :1]
+        x = (g - origin - self.norm_mean) / self.norm_std
+        y = self.forecaster(x, m, emotion) * self.norm_std + self.norm_mean
+        if self.coords == "root_relative":
+            return y + g[:, -1:, :1]        # pose only: placed at the last observed root
+        return y + origin
+
+    def forward(self, gaits: torch.Tensor, mask: Optional[torch.Tensor] = None
+                ) -> Tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        m = self._check(gaits, mask)
+        filled = torch.where(m.unsqueeze(-1), gaits, torch.zeros_like(gaits)).float()
+        emotion, view = self.emotion_net(filled)
+        return emotion, view, self.predict(gaits, m, emotion)
+
+
+class ForecasterArtifact(nn.Module):
+    """``forecaster.pt``: observed gaits + emotion probabilities (+ optional mask) -> future gaits."""
+
+    def __init__(self, intent: IntentArtifact):
+        super().__init__()
+        self.intent = intent
+
+    def forward(self, gaits: torch.Tensor, emotion: torch.Tensor, mask: Optional[torch.Tensor] = None) -> torch.Tensor:
+        m = self.intent._check(gaits, mask)
+        if emotion.dim() != 2 or emotion.size(0) != gaits.size(0) or emotion.size(1) != 4:
+            raise RuntimeError("emotion must be (N, 4) probabilities in the manifest's order, got " + str(list(emotion.shape)))
+        return self.intent.predict(gaits, m, emotion.float())
+
+
+class NoEmotion(nn.Module):
+    """Stands in for the emotion network where there is none: uniform emotion and view."""
+
+    def forward(self, gaits: torch.Tensor) -> Tuple[torch.Tensor, torch.Tensor]:
+        u = torch.full((gaits.size(0), 4), 0.25, device=gaits.device)
+        return u, u
+
+
+def intent_manifest(*, name: str, obs_frames: int, pred_frames: int, channels: int, fps: float, coords: str,
+                    stats: dict, has_ecn: bool, extra: dict | None = None) -> dict:
+    unit = "metres, y up" if channels == 3 else "image pixels, y down"
+    inputs = {"gaits": {"shape": ["N", obs_frames, NUM_JOINTS, channels], "dtype": "float32", "units": unit,
+                        "layout": "batch, frames (oldest first), joints (canonical order), coordinates"},
+              "mask": {"shape": ["N", obs_frames, NUM_JOINTS], "dtype": "bool", "optional": True,
+                       "meaning": "True where observed; unobserved joints may hold anything"}}
+    if name == "forecaster":
+        inputs["emotion"] = {"shape": ["N", 4], "order": list(EMOTIONS)}
+        outputs = [{"name": "future", "shape": ["N", pred_frames, NUM_JOINTS, channels]}]
+    else:
+        outputs = [{"name": "emotion_probs", "shape": ["N", 4], "order": list(EMOTIONS),
+                    "note": None if has_ecn else "uniform: no emotion network for these coordinates"},
+                   {"name": "view_group_probs", "shape": ["N", 4]},
+                   {"name": "future", "shape": ["N", pred_frames, NUM_JOINTS, channels],
+                    "meaning": "predicted future gaits, same coordinates as the input"}]
+    return {"artifact": name, "manifest_format": MANIFEST_FORMAT, "package": "ewarenet",
+            "package_version": ewarenet.__version__, "torch_version": torch.__version__,
+            "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "T_obs": obs_frames, "T_pred": pred_frames, "fps": fps, "C": channels, "coords": coords,
+            "inputs": inputs, "outputs": outputs,
+            "skeleton": {"joints": list(JOINTS), "parents": list(PARENTS)}, "emotions": list(EMOTIONS),
+            "normalisation": stats, **(extra or {})}
+
+
+def export_intent(task, out_dir: str | Path, *, coords: str, fps: float, stats: dict,
+                  emotion_net: nn.Module | None, extra: dict | None = None) -> dict[str, Path]:
+    """Write ``forecaster.pt`` and ``intent.pt`` for a trained ForecastTask."""
+    hp = task.hparams
+    intent = IntentArtifact(task.model.cpu().eval(), task.norm_mean.cpu(), task.norm_std.cpu(),
+                            obs_frames=hp.obs_frames, channels=hp.channels, coords=coords, emotion_net=emotion_net)
+    common = dict(obs_frames=hp.obs_frames, pred_frames=hp.pred_frames, channels=hp.channels, fps=fps,
+                  coords=coords, stats=stats, has_ecn=intent.has_ecn, extra={"model": dict(hp.model), **(extra or {})})
+    return {"forecaster": save_artifact(ForecasterArtifact(intent), intent_manifest(name="forecaster", **common),
+                                        out_dir, "forecaster"),
+            "intent": save_artifact(intent, intent_manifest(name="intent", **common), out_dir, "intent")}

@@ -67,7 +67,7 @@ def test_fit_test_reload_export_roundtrip(train_cfg, tmp_path):
     man = out["manifest"]
     assert man["emotions"] == ["happy", "sad", "angry", "neutral"] and len(man["skeleton"]["joints"]) == 16
     assert man["image_size"] == [32, 32] and man["fps"] == 30.0 and man["package_version"]
-    assert json.loads((run / "export/manifest.json").read_text())["config_hash"] == metrics["config_hash"]
+    assert json.loads((run / "export/manifest.json").read_text())["ecn.pt"]["config_hash"] == metrics["config_hash"]
 
 
 def test_artifact_rejects_bad_input(train_cfg):

@@ -22,5 +22,5 @@ split: holdout          # holdout 80/10/10 | paper 90/10 (tested on val)
 split_by: subject       # windows of one walker never straddle splits
 seed: ${seed}
 min_observed: 0.5
-batch_size: 64
+batch_size: 128
 num_workers: 0

@@ -1,5 +1,8 @@
 # @package _global_
-# Seconds-long end-to-end run for tests and for checking an install: python train.py experiment=smoke
+# Seconds-long emotion-network run for tests and for checking an install: python train.py experiment=smoke
+defaults:
+  - override /data: synthetic
+  - override /model: ecn_cpu
 data:
   source:
     n: 96

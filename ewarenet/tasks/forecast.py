@@ -76,15 +76,13 @@ class ForecastTask(L.LightningModule):
         super().__init__()
         if emotion_source not in EMOTION_SOURCES:
             raise ValueError(f"emotion_source must be one of {EMOTION_SOURCES}, got {emotion_source!r}")
-        if emotion_source == "ecn" and not ecn_path:
-            raise ValueError("emotion_source=ecn needs ecn_path: the exported emotion network (export/ecn.pt)")
         self.save_hyperparameters()
         self.model = build_model(model, obs_frames, pred_frames, channels)
         self.horizons = [h for h in (horizons or [5, 10, 15, 30]) if 1 <= h <= pred_frames]
         self.register_buffer("norm_mean", torch.zeros(NUM_JOINTS, channels))
         self.register_buffer("norm_std", torch.ones(NUM_JOINTS, channels))
         self.errors = torch.nn.ModuleDict({s: ForecastErrors(pred_frames) for s in ("val", "test")})
-        self._ecn = None
+        self._ecn: list = []     # a plain list: the frozen ECN is not part of this task's state_dict
 
     @property
     def trainable(self) -> bool:
@@ -110,13 +108,16 @@ class ForecastTask(L.LightningModule):
             lab = batch["emotion"]
             one_hot = torch.nn.functional.one_hot(lab.clamp(min=0), NUM_EMOTIONS).float()
             return torch.where((lab >= 0).unsqueeze(1), one_hot, uniform)
-        if self._ecn is None:
+        if not self._ecn:
+            if not self.hparams.ecn_path:
+                raise ValueError("emotion_source=ecn needs ecn_path: an emotion run's export/ecn.pt "
+                                 "(train.py trains one first when it is null)")
             path = Path(self.hparams.ecn_path)
             if not path.is_file():
                 raise FileNotFoundError(f"emotion_source=ecn: no exported emotion network at {path}")
-            self._ecn = torch.jit.load(str(path), map_location="cpu").eval()
+            self._ecn.append(torch.jit.load(str(path), map_location="cpu").eval())
         with torch.no_grad():
-            probs, _ = self._ecn(batch["obs"].float().cpu())
+            probs, _ = self._ecn[0](batch["obs"].float().cpu())
         return probs.to(batch["obs"].device)
 
     # --- model in normalised coordinates --------------------------------------------------------

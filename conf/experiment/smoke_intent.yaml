@@ -1,0 +1,30 @@
+# @package _global_
+# The whole intent pipeline in seconds (ECN, then the gated forecaster, then the three artifacts):
+#   python train.py experiment=smoke_intent
+data:
+  source:
+    n: 64
+    frames: 80
+  stride: 20
+  batch_size: 32
+model:
+  model:
+    d_model: 16
+    heads: 2
+    enc_layers: 1
+    dec_layers: 1
+    ff: 32
+ecn:
+  max_epochs: 1
+  data:
+    source:
+      n: 64
+    batch_size: 32
+  model:
+    net:
+      channels: [4, 8, 4]
+trainer:
+  max_epochs: 2
+  log_every_n_steps: 1
+  enable_progress_bar: false
+  enable_model_summary: false
