@@ -1,9 +1,11 @@
 """Evaluate trained runs and aggregate them into ``table.md`` / ``table.csv``.
 
-Every checkpoint is re-evaluated from its run's resolved ``config.yaml`` (same data, same split,
-same seed), so a table never depends on numbers copied by hand. Runs that differ only in their
-seed form one row: mean +- std over seeds, with the seeds and the config hash listed; the best
-mean in each metric column is marked in bold.
+Every run is re-evaluated from its resolved ``config.yaml`` (same data, same split, same seed) and
+its best-on-validation checkpoint (baselines with nothing to train have none), so a table never
+depends on numbers copied by hand. Runs that differ only in their seed form one row: mean +- std
+over seeds, with the seeds and the config hash listed; the best mean in each metric column is in
+bold. Emotion runs and forecasting runs get a table each, one section per dataset; forecasting
+runs also give ``horizon_<data>.png`` (error against horizon per method).
 """
 from __future__ import annotations
 
@@ -23,11 +25,15 @@ from omegaconf import DictConfig, OmegaConf  # noqa: E402
 log = logging.getLogger("evaluate")
 
 # metric columns, in table order, and whether higher is better
-METRICS = {
+EMOTION_METRICS = {
     "emotion_acc": True, "emotion_balanced_acc": True, "view_acc": True,
     "emotion_recall_happy": True, "emotion_recall_sad": True, "emotion_recall_angry": True,
     "emotion_recall_neutral": True,
 }
+FORECAST_HORIZONS = (5, 10, 15, 30)
+FORECAST_METRICS = {**{f"mpjpe@{h}": False for h in FORECAST_HORIZONS}, "mpjpe": False, "mse": False,
+                    "ade": False, "fde": False}
+METRICS = {**EMOTION_METRICS, **FORECAST_METRICS}
 
 
 def find_runs(entries) -> list[tuple[Path, Path | None]]:
@@ -39,23 +45,28 @@ def find_runs(entries) -> list[tuple[Path, Path | None]]:
             if not p.is_file():
                 raise FileNotFoundError(f"no checkpoint {p}")
             found.append((p.resolve().parent.parent, p))
-        elif (p / "config.yaml").is_file():
+        elif (p / "config.yaml").is_file() and (p / "metrics.json").is_file():
             found.append((p, None))
         elif p.is_dir():
-            runs = sorted(c.parent for c in p.rglob("config.yaml") if (c.parent / "checkpoints").is_dir())
+            # finished runs only (metrics.json); stage-1 emotion runs inside a pipeline run are skipped
+            runs = sorted(c.parent for c in p.rglob("metrics.json") if (c.parent / "config.yaml").is_file()
+                          and not (c.parent.name == "ecn" and (c.parent.parent / "config.yaml").is_file()))
             if not runs:
-                raise FileNotFoundError(f"{p} holds no run directories (config.yaml + checkpoints/)")
+                raise FileNotFoundError(f"{p} holds no finished run directories (config.yaml + metrics.json)")
             found += [(r, None) for r in runs]
         else:
             raise FileNotFoundError(f"{p} is neither a run directory, a sweep directory nor a .ckpt file")
     return found
 
 
-def pick_checkpoint(run: Path, which: str) -> Path:
+def pick_checkpoint(run: Path, which: str) -> Path | None:
+    """The run's checkpoint, or None for a run with nothing trained (a baseline)."""
+    m = json.loads((run / "metrics.json").read_text()) if (run / "metrics.json").is_file() else {}
+    if m.get("trained") is False:
+        return None
     if which == "last":
         path = run / "checkpoints" / "last.ckpt"
     else:
-        m = json.loads((run / "metrics.json").read_text()) if (run / "metrics.json").is_file() else {}
         best = m.get("best_checkpoint")
         cands = [run / best] if best else sorted((run / "checkpoints").glob("best-*.ckpt"))
         path = cands[-1] if cands else run / "missing-best.ckpt"
@@ -64,32 +75,62 @@ def pick_checkpoint(run: Path, which: str) -> Path:
     return path
 
 
-def evaluate_run(run: Path, ckpt: Path, split: str, batch_size: int) -> dict:
+def evaluate_run(run: Path, ckpt: Path | None, split: str, batch_size: int) -> dict:
     cfg = OmegaConf.load(run / "config.yaml")
     cfg.data.eval_batch_size = batch_size
     datamodule = hydra.utils.instantiate(cfg.data)
-    task_cls = hydra.utils.get_class(cfg.model._target_)
-    task = task_cls.load_from_checkpoint(str(ckpt), map_location="cpu")
-    trainer = L.Trainer(accelerator="cpu", devices=1, logger=False, enable_progress_bar=False,
-                        enable_model_summary=False, enable_checkpointing=False)
-    loader_fn = datamodule.val_dataloader if split == "val" else datamodule.test_dataloader
+    if ckpt is None:
+        task = hydra.utils.instantiate(cfg.model)
+    else:
+        task = hydra.utils.get_class(cfg.model._target_).load_from_checkpoint(str(ckpt), map_location="cpu")
     datamodule.setup("test")
-    (res,) = trainer.test(task, dataloaders=loader_fn(), verbose=False)
+    loader = datamodule.val_dataloader() if split == "val" else datamodule.test_dataloader()
+    if datamodule.kind == "forecast":
+        res, steps = forecast_errors(task, loader)
+    else:
+        trainer = L.Trainer(accelerator="cpu", devices=1, logger=False, enable_progress_bar=False,
+                            enable_model_summary=False, enable_checkpointing=False)
+        (res,) = trainer.test(task, dataloaders=loader, verbose=False)
+        steps = None
     choices = cfg.get("choices", {}) or {}
     row = {"data": choices.get("data") or cfg.data.get("name"), "model": choices.get("model") or cfg.model._target_,
            "experiment": choices.get("experiment"), "seed": int(cfg.seed), "run": str(run), "checkpoint": str(ckpt),
            "split": datamodule.test_split if split == "test" else "val"}
-    from train import config_hash
-
-    row["config_hash"] = config_hash(cfg)
+    # the hash train.py computed before resolving ${seed}; the saved config has the seed baked in
+    saved = json.loads((run / "metrics.json").read_text()) if (run / "metrics.json").is_file() else {}
+    if "config_hash" not in saved:
+        raise FileNotFoundError(f"{run}: no metrics.json with a config_hash; was the run finished by train.py?")
+    row["config_hash"] = saved["config_hash"]
+    row["kind"] = datamodule.kind
     row.update({k.split("/", 1)[1]: float(v) for k, v in res.items() if k.startswith("test/") and k != "test/loss"})
+    if steps is not None:
+        row["mpjpe_per_step"] = " ".join(f"{v:.5f}" for v in steps)
     return row
+
+
+def forecast_errors(task, loader) -> tuple[dict, list[float]]:
+    """Free-running errors of a forecasting task over a loader, with the full per-step curve."""
+    import torch
+
+    from ewarenet.tasks.forecast import ForecastErrors
+
+    task.eval()
+    errs = ForecastErrors(task.hparams.pred_frames)
+    with torch.no_grad():
+        for batch in loader:
+            errs.update(task(batch["obs"], batch["obs_mask"], task.emotion(batch)), batch["future"],
+                        batch["future_mask"])
+    e = errs.compute()
+    res = {f"test/{k}": float(e[k]) for k in ("mpjpe", "mse", "ade", "fde")}
+    res.update({f"test/mpjpe@{h}": float(e["mpjpe_step"][h - 1]) for h in FORECAST_HORIZONS
+                if h <= task.hparams.pred_frames})
+    return res, [float(v) for v in e["mpjpe_step"]]
 
 
 def aggregate(rows: list[dict]) -> pd.DataFrame:
     df = pd.DataFrame(rows)
     metrics = [m for m in METRICS if m in df.columns]
-    keys = ["data", "model", "experiment", "config_hash", "split"]
+    keys = ["kind", "data", "model", "experiment", "config_hash", "split"]
     df["experiment"] = df["experiment"].fillna("-")
     out = []
     for key, g in df.groupby(keys, sort=True, dropna=False):
@@ -97,32 +138,77 @@ def aggregate(rows: list[dict]) -> pd.DataFrame:
         r["n"] = len(g)
         r["seeds"] = " ".join(str(s) for s in sorted(g["seed"]))
         for m in metrics:
-            v = g[m].to_numpy(dtype=float)
-            r[f"{m}_mean"] = float(v.mean())
-            r[f"{m}_std"] = float(v.std(ddof=1)) if len(v) > 1 else 0.0
+            v = g[m].dropna().to_numpy(dtype=float)
+            if len(v):
+                r[f"{m}_mean"] = float(v.mean())
+                r[f"{m}_std"] = float(v.std(ddof=1)) if len(v) > 1 else 0.0
+        if "mpjpe_per_step" in g and g["mpjpe_per_step"].notna().all():
+            curves = np.array([[float(x) for x in c.split()] for c in g["mpjpe_per_step"]])
+            r["mpjpe_per_step"] = " ".join(f"{v:.5f}" for v in curves.mean(0))
         out.append(r)
     return pd.DataFrame(out)
 
 
-def to_markdown(table: pd.DataFrame) -> str:
-    metrics = [m for m in METRICS if f"{m}_mean" in table.columns]
-    head = ["data", "model", "experiment", "split", *metrics, "n", "seeds", "config"]
+def _section(table: pd.DataFrame, metrics: dict, scale: float, fmt: str) -> list[str]:
+    cols = [m for m in metrics if f"{m}_mean" in table.columns and table[f"{m}_mean"].notna().any()]
+    head = ["model", "experiment", "split", *cols, "n", "seeds", "config"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    best = {}
-    for m in metrics:
-        col = table[f"{m}_mean"]
-        best[m] = col.max() if METRICS[m] else col.min()
+    best = {m: (table[f"{m}_mean"].max() if metrics[m] else table[f"{m}_mean"].min()) for m in cols}
     for _, r in table.iterrows():
-        cells = [str(r["data"]), str(r["model"]), str(r["experiment"]), str(r["split"])]
-        for m in metrics:
-            s = f"{100 * r[f'{m}_mean']:.1f} ± {100 * r[f'{m}_std']:.1f}"
+        cells = [str(r["model"]), str(r["experiment"]), str(r["split"])]
+        for m in cols:
+            if pd.isna(r.get(f"{m}_mean")):
+                cells.append("-")
+                continue
+            s = f"{scale * r[f'{m}_mean']:{fmt}} ± {scale * r[f'{m}_std']:{fmt}}"
             cells.append(f"**{s}**" if len(table) > 1 and np.isclose(r[f"{m}_mean"], best[m]) else s)
         cells += [str(r["n"]), str(r["seeds"]), f"`{r['config_hash']}`"]
         lines.append("| " + " | ".join(cells) + " |")
-    lines.append("")
-    lines.append("Percentages, mean ± sample std over seeds (0 with one seed); bold = best mean per column. "
-                 "Each checkpoint was chosen on validation only.")
+    return lines
+
+
+def to_markdown(table: pd.DataFrame) -> str:
+    lines = []
+    for (kind, data), t in table.groupby(["kind", "data"], sort=True):
+        lines += [f"## {data} ({kind})", ""]
+        if kind == "emotion":
+            lines += _section(t, EMOTION_METRICS, 100.0, ".1f")
+            lines += ["", "Percentages."]
+        else:
+            lines += _section(t.sort_values("mpjpe_mean"), FORECAST_METRICS, 1000.0, ".1f")
+            lines += ["", "Errors x 1000 in the data's units (millimetres for 3D data in metres, milli-pixels for "
+                      "2D). mpjpe@k = mean per-joint l2 error at future frame k (the paper's 'MSE'); mse = "
+                      "mean squared l2 error; ade / fde = root trajectory. Free-running decoding."]
+        lines.append("")
+    lines.append("Mean ± sample std over seeds (0 with one seed); bold = best mean per column. Each checkpoint "
+                 "was chosen on validation only.")
     return "\n".join(lines) + "\n"
+
+
+def horizon_plots(table: pd.DataFrame, out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    if "mpjpe_per_step" not in table:
+        return paths
+    for data, t in table[table["kind"] == "forecast"].groupby("data"):
+        fig, ax = plt.subplots(figsize=(5, 3.5), dpi=100)
+        for _, r in t.iterrows():
+            curve = [float(x) for x in str(r["mpjpe_per_step"]).split()]
+            ax.plot(range(1, len(curve) + 1), curve, label=str(r["model"]))
+        ax.set_xlabel("future frame")
+        ax.set_ylabel("mpjpe (data units)")
+        ax.set_title(f"{data}: error against horizon")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        path = out / f"horizon_{data}.png"
+        fig.savefig(path)
+        plt.close(fig)
+        paths.append(path)
+    return paths
 
 
 def evaluate(cfg: DictConfig) -> pd.DataFrame:
@@ -140,6 +226,7 @@ def evaluate(cfg: DictConfig) -> pd.DataFrame:
     table.to_csv(out / "table.csv", index=False)
     md = to_markdown(table)
     (out / "table.md").write_text(md)
+    horizon_plots(table, out)
     print(md)
     log.info("wrote %s and %s", out / "table.md", out / "table.csv")
     return table

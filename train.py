@@ -36,14 +36,17 @@ from ewarenet.tasks.forecast import ForecastTask  # noqa: E402
 log = logging.getLogger("train")
 
 # keys that do not change what a run computes: excluded from the config hash
-_NOT_HASHED = ("seed", "paths", "resume", "test", "export", "choices")
+_NOT_HASHED = ("seed", "paths", "resume", "test", "export", "choices", "hydra")
 
 
 def config_hash(cfg: DictConfig) -> str:
-    c = OmegaConf.to_container(cfg, resolve=True)
+    """Identifies what a run computes, apart from its seed: runs differing only in seed share it."""
+    c = OmegaConf.create(OmegaConf.to_container(cfg, resolve=False))
+    c.seed = 0                      # everything interpolated from ${seed} drops out with it
+    c = OmegaConf.to_container(c, resolve=True)
     for k in _NOT_HASHED:
         c.pop(k, None)
-    c.get("data", {}).pop("seed", None)
+    c.get("model", {}).pop("ecn_path", None)     # where stage 1 wrote its artifact, not what it is
     return hashlib.sha1(json.dumps(c, sort_keys=True, default=str).encode()).hexdigest()[:10]
 
 

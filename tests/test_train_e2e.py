@@ -136,3 +136,30 @@ def test_ddp_two_cpu_processes(tmp_path):
     metrics = json.loads((run / "metrics.json").read_text())
     assert "test/emotion_acc" in metrics["test"] and (run / "export/ecn.pt").is_file()
     assert "world_size=2" in res.stderr or "Initializing distributed: GLOBAL_RANK: 1" in res.stderr + res.stdout
+
+
+def test_evaluate_forecast_table_with_baselines(train_cfg, tmp_path):
+    """Baselines (no checkpoint) and a learned model on the same windows -> one table, plot."""
+    from omegaconf import OmegaConf
+
+    from evaluate import evaluate
+    from train import train
+
+    common = ["data=synthetic_walks", "data.source.n=40", "data.source.frames=80", "data.stride=20",
+              "trainer.max_epochs=2", "trainer.enable_progress_bar=false", "export=false"]
+    for model in ("zero_velocity", "constant_velocity"):
+        train(train_cfg([*common, f"model={model}"], name=f"t/{model}"))
+    for seed in (0, 1):
+        train(train_cfg([*common, "model=dct_mlp", f"seed={seed}"], name=f"t/dct{seed}"))
+    out = tmp_path / "eval"
+    table = evaluate(OmegaConf.create({"runs": [str(tmp_path / "t")], "checkpoint": "best", "split": "test",
+                                       "batch_size": 64, "out_dir": str(out)}))
+    assert sorted(table["model"]) == ["constant_velocity", "dct_mlp", "zero_velocity"]
+    dct = table[table["model"] == "dct_mlp"].iloc[0]
+    assert dct["n"] == 2 and dct["seeds"] == "0 1"
+    md = (out / "table.md").read_text()
+    assert "## synthetic_walks (forecast)" in md and "mpjpe@30" in md and "**" in md
+    assert (out / "horizon_synthetic_walks.png").is_file()
+    zv = table[table["model"] == "zero_velocity"].iloc[0]
+    cv = table[table["model"] == "constant_velocity"].iloc[0]
+    assert cv["mpjpe@30_mean"] < zv["mpjpe@30_mean"]

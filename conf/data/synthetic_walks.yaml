@@ -16,7 +16,7 @@ fps: 30.0
 channels: 3             # coordinates per joint the data must have (3 = xyz)
 obs_frames: 30
 pred_frames: 30
-stride: 10
+stride: 15              # 7 windows per 150-frame walk
 coords: last_frame      # global | last_frame | root_relative
 split: holdout          # holdout 80/10/10 | paper 90/10 (tested on val)
 split_by: subject       # windows of one walker never straddle splits

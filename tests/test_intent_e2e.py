@@ -1,0 +1,78 @@
+"""The intent pipeline end to end: ECN -> gated forecaster -> ecn.pt / forecaster.pt / intent.pt,
+loaded in a clean process and compared with the eager models."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+from ewarenet.tasks.forecast import ForecastTask
+
+pytestmark = pytest.mark.slow
+
+CLEAN = r"""
+import json, sys, torch
+files = {"manifest.json": ""}
+intent = torch.jit.load(sys.argv[1] + "/intent.pt", _extra_files=files)
+forecaster = torch.jit.load(sys.argv[1] + "/forecaster.pt")
+case = torch.load(sys.argv[2])
+out = {"imported": sorted({k.split(".")[0] for k in sys.modules} & {"lightning", "ewarenet", "hydra"}),
+       "manifest": json.loads(files["manifest.json"]), "diffs": [], "errors": []}
+for x, emo, fut in zip(case["inputs"], case["emotion"], case["future"]):
+    e, v, y = intent(x)
+    out["diffs"].append(max(float((e - emo).abs().max()), float((y - fut).abs().max()),
+                            float((forecaster(x, e) - y).abs().max())))
+for bad in (torch.randn(2, 7, 16, 3), torch.randn(2, 30, 15, 3)):
+    try:
+        intent(bad)
+    except Exception as ex:
+        out["errors"].append(str(ex).strip().splitlines()[-1])
+x = case["inputs"][0].clone(); x[0, 3, 2, 1] = float("nan")
+try:
+    intent(x)
+except Exception as ex:
+    out["errors"].append(str(ex).strip().splitlines()[-1])
+m = torch.ones(x.shape[:3], dtype=torch.bool); m[0, 3, 2] = False
+out["masked_ok"] = bool(torch.isfinite(intent(x, m)[2]).all())
+print(json.dumps(out))
+"""
+
+
+def test_intent_pipeline_roundtrip(train_cfg, tmp_path):
+    from train import train
+
+    cfg = train_cfg(["experiment=smoke_intent", "data.obs_frames=30", "data.pred_frames=20"])
+    metrics = train(cfg)
+    run = Path(cfg.paths.output_dir)
+    export = run / "export"
+    index = json.loads((export / "manifest.json").read_text())
+    assert sorted(index) == ["ecn.pt", "forecaster.pt", "intent.pt"]
+    man = index["intent.pt"]
+    assert man["T_obs"] == 30 and man["T_pred"] == 20 and man["C"] == 3 and man["fps"] == 30.0
+    assert man["emotions"] == ["happy", "sad", "angry", "neutral"] and len(man["normalisation"]["position_std"]) == 16
+    assert "test/emotion_acc" in metrics["emotion_stage"]["test"] and "test/mpjpe" in metrics["test"]
+
+    # eager reference: the best forecaster checkpoint + the stage-1 ECN, in global coordinates
+    task = ForecastTask.load_from_checkpoint(run / metrics["best_checkpoint"], map_location="cpu").eval()
+    ecn = torch.jit.load(str(export / "ecn.pt"))
+    g = torch.Generator().manual_seed(0)
+    inputs = [torch.randn(1, 30, 16, 3, generator=g) + 5, torch.randn(6, 30, 16, 3, generator=g) - 2]
+    emotions, futures = [], []
+    with torch.no_grad():
+        for x in inputs:
+            e, _ = ecn(x)
+            origin = x[:, -1:, :1]
+            futures.append(task(x - origin, torch.ones(x.shape[:3], dtype=torch.bool), e) + origin)
+            emotions.append(e)
+    case = tmp_path / "case.pt"
+    torch.save({"inputs": inputs, "emotion": emotions, "future": futures}, case)
+    res = subprocess.run([sys.executable, "-c", CLEAN, str(export), str(case)], capture_output=True, text=True,
+                         cwd=tmp_path, timeout=120)
+    assert res.returncode == 0, res.stderr[-2000:]
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    assert out["imported"] == []
+    assert max(out["diffs"]) < 1e-4
+    assert "exactly T_obs = 30" in out["errors"][0] and "(N, T_obs, 16, 3)" in out["errors"][1]
+    assert "NaN" in out["errors"][2] and out["masked_ok"] is True
