@@ -156,8 +156,11 @@ def _export_forecaster(best_path: str, run_dir: Path, datamodule, metrics: dict)
     ecn_path = best.hparams.ecn_path
     emotion_net = None
     out = run_dir / "export"
-    if ecn_path and Path(ecn_path).is_file() and datamodule.channels == 3:
+    if ecn_path and Path(ecn_path).is_file():
         emotion_net, ecn_manifest = load_artifact(ecn_path)
+        if ecn_manifest.get("C", 3) != datamodule.channels:
+            raise ValueError(f"{ecn_path} takes C = {ecn_manifest.get('C', 3)} coordinates, the forecasting data "
+                             f"have C = {datamodule.channels}; for 2D data train it with data@ecn.data=synthetic_2d")
         out.mkdir(parents=True, exist_ok=True)
         if Path(ecn_path).resolve() != (out / "ecn.pt").resolve():
             shutil.copy(ecn_path, out / "ecn.pt")
@@ -215,7 +218,7 @@ class _StartEpoch(L.Callback):
 def _parity(net: torch.nn.Module, path: Path) -> float:
     """Check the exported artifact against the eager model on random gaits; fail loudly on mismatch."""
     module, _ = load_artifact(path)
-    gaits = torch.randn(4, 60, 16, 3, generator=torch.Generator().manual_seed(0))
+    gaits = torch.randn(4, 60, 16, net.in_channels, generator=torch.Generator().manual_seed(0))
     with torch.no_grad():
         from ewarenet.models.ecn import split_probabilities
 

@@ -30,11 +30,12 @@ class EmotionArtifact(nn.Module):
     def __init__(self, net: EmotionNet):
         super().__init__()
         self.net = net
+        self.channels = net.in_channels
 
     def forward(self, gaits: torch.Tensor) -> Tuple[torch.Tensor, torch.Tensor]:
-        if gaits.dim() != 4 or gaits.size(2) != 16 or gaits.size(3) != 3:
-            raise RuntimeError("ecn.pt expects gaits of shape (N, T, 16, 3) (16 canonical joints, xyz), got "
-                               + str(list(gaits.shape)))
+        if gaits.dim() != 4 or gaits.size(2) != 16 or gaits.size(3) != self.channels:
+            raise RuntimeError("ecn.pt expects gaits of shape (N, T, 16, " + str(self.channels)
+                               + ") (16 canonical joints), got " + str(list(gaits.shape)))
         if gaits.size(0) < 1 or gaits.size(1) < 1:
             raise RuntimeError("ecn.pt needs at least one gait of at least one frame, got " + str(list(gaits.shape)))
         if not bool(torch.isfinite(gaits).all()):
@@ -48,8 +49,10 @@ def emotion_manifest(net: EmotionNet, *, fps: float | None, extra: dict | None =
         "manifest_format": MANIFEST_FORMAT,
         "package": "ewarenet", "package_version": ewarenet.__version__, "torch_version": torch.__version__,
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "inputs": {"gaits": {"shape": ["N", "T", NUM_JOINTS, 3], "dtype": "float32",
-                             "layout": "batch, frames, joints (canonical order), xyz; y up",
+        "C": net.in_channels,
+        "inputs": {"gaits": {"shape": ["N", "T", NUM_JOINTS, net.in_channels], "dtype": "float32",
+                             "layout": "batch, frames, joints (canonical order), " + (
+                                 "xyz; y up" if net.in_channels == 3 else "image x, y (y down)"),
                              "frames": "any T >= 1; looped (shorter) or centre-cropped (longer) to gait_length"}},
         "outputs": [{"name": "emotion_probs", "shape": ["N", len(EMOTIONS)], "order": list(EMOTIONS)},
                     {"name": "view_group_probs", "shape": ["N", NUM_VIEW_GROUPS],
@@ -110,7 +113,7 @@ class IntentArtifact(nn.Module):
         self.register_buffer("norm_std", norm_std.detach().clone().float())
         self.obs_frames, self.channels = int(obs_frames), int(channels)
         self.coords = coords
-        self.has_ecn = emotion_net is not None and channels == 3
+        self.has_ecn = emotion_net is not None
         self.emotion_net = emotion_net if self.has_ecn else NoEmotion()
 
     def _check(self, gaits: torch.Tensor, mask: Optional[torch.Tensor]) -> torch.Tensor:

@@ -76,3 +76,32 @@ def test_intent_pipeline_roundtrip(train_cfg, tmp_path):
     assert max(out["diffs"]) < 1e-4
     assert "exactly T_obs = 30" in out["errors"][0] and "(N, T_obs, 16, 3)" in out["errors"][1]
     assert "NaN" in out["errors"][2] and out["masked_ok"] is True
+
+
+def test_2d_pipeline_with_projected_emotion_network(train_cfg, tmp_path):
+    """2D gaits (as PoseTrack's): the emotion network trains on image-plane projections of the 3D
+    emotion walkers, and intent.pt takes (N, T_obs, 16, 2)."""
+    import numpy as np
+
+    from ewarenet.formats.npz import write_npz
+    from ewarenet.records import GaitRecord
+    from ewarenet.synthetic import synthetic_emotion_records
+    from train import train
+
+    recs = synthetic_emotion_records(40, 1, frames=80, mode="walk").records
+    flat = [GaitRecord(key=r.key, gait=np.ascontiguousarray(r.gait[..., :2] * np.array([1, -1], np.float32)) * 100,
+                       subject=r.subject, fps=r.fps) for r in recs]            # "pixels", y down
+    write_npz(tmp_path / "gaits2d.npz", flat)
+    cfg = train_cfg(["experiment=smoke_intent", "data=npz", "~data.source.n", "~data.source.frames",
+                     f"data.source.root={tmp_path / 'gaits2d.npz'}",
+                     "data.channels=2", "data.obs_frames=30", "data.pred_frames=20", "data.stride=20",
+                     "data@ecn.data=synthetic_2d"], name="run2d")
+    metrics = train(cfg)
+    export = Path(cfg.paths.output_dir) / "export"
+    index = json.loads((export / "manifest.json").read_text())
+    assert index["ecn.pt"]["C"] == 2 and index["intent.pt"]["C"] == 2
+    assert metrics["emotion_stage"]["test"]["test/view_acc"] >= 0.0
+    intent = torch.jit.load(str(export / "intent.pt"))
+    e, v, y = intent(torch.randn(3, 30, 16, 2) * 50)
+    assert y.shape == (3, 20, 16, 2) and torch.allclose(e.sum(1), torch.ones(3))
+    assert index["intent.pt"]["outputs"][0]["note"] is None        # a real emotion network, not uniform

@@ -20,3 +20,5 @@ view_angles: [30, 110, 200, 300]
 jitter_angles: true
 batch_size: 32
 num_workers: 0
+projection: null
+channels: 3

@@ -1,7 +1,8 @@
 # PoseTrack 2018 / 2021 annotations, exactly as shipped: data/posetrack/ holds the per-video JSON
 # files (e.g. data/posetrack/annotations/train/000001_bonn_train.json). 2D image pixels (C = 2,
 # y down) with the visibility mask; no depth is invented. There are no action labels: tracks are
-# kept when their root speed, in body heights per second, lies inside speed_band.
+# kept when their root speed, in body heights per second, lies inside speed_band. The gate's
+# emotion network must then be a 2D one: python train.py data=posetrack data@ecn.data=synthetic_2d
 _target_: ewarenet.datamodules.forecast.ForecastDataModule
 name: posetrack
 source:

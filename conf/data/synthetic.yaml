@@ -20,3 +20,5 @@ view_angles: [30, 110, 200, 300]   # ProxEmo's: one per view group
 jitter_angles: true     # training draws each view's angle uniformly inside its group
 batch_size: 64
 num_workers: 0
+projection: null        # 2d: project each rotated view onto the image plane (x, y down)
+channels: 3

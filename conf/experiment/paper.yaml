@@ -3,6 +3,7 @@
 # 90/10 train/validation split (tested on validation), fixed view angles. Meant for a GPU:
 #   python train.py experiment=paper data=ewalk
 defaults:
+  - override /data: synthetic
   - override /model: ecn_paper
   - override /trainer: gpu
 data:

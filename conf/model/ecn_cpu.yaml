@@ -11,7 +11,8 @@ net:
   dropout: 0.2
   padding: 1
   head: pooled
-  input_scale: 0.00392156862745098   # 1/255
+  input_scale: 0.00392156862745098
+  in_channels: ${oc.select:data.channels,3}   # 2 for image-plane gaits (data=synthetic_2d)   # 1/255
 optim:
   name: adam
   lr: 0.003

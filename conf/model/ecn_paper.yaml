@@ -13,6 +13,7 @@ net:
   padding: 0
   head: proxemo
   input_scale: 0.00392156862745098
+  in_channels: ${oc.select:data.channels,3}   # 2 for image-plane gaits (data=synthetic_2d)
 optim:
   name: adam
   lr: 0.009

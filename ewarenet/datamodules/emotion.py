@@ -1,5 +1,8 @@
 """Emotion data: labelled gaits -> split by gait (before any rotation) -> rotated view samples.
 
+With ``projection="2d"`` each rotated view is projected onto the image plane (x, y down), which
+trains an emotion network for 2D gaits such as PoseTrack's on the 3D emotion data.
+
 Each gait appears once per view angle (ProxEmo's 30/110/200/300 degrees by default, one per view
 group); the target is 16-way, ``4 x emotion + view group``. Training can jitter each view's angle
 uniformly inside its group. Gaits are looped/cropped to ``gait_length`` frames once at setup (the
@@ -28,8 +31,10 @@ log = logging.getLogger(__name__)
 class ViewDataset(Dataset):
     """(gait, view) pairs: item ``i`` is gait ``i // V`` seen from view angle ``i % V``."""
 
-    def __init__(self, gaits: np.ndarray, emotions: np.ndarray, angles: Sequence[float], jitter: bool):
+    def __init__(self, gaits: np.ndarray, emotions: np.ndarray, angles: Sequence[float], jitter: bool,
+                 project_2d: bool = False):
         self.gaits, self.emotions = gaits, emotions
+        self.project_2d = project_2d
         self.angles = np.asarray(angles, dtype=np.float64)
         self.groups = view_group(self.angles)
         self.jitter = jitter
@@ -44,6 +49,8 @@ class ViewDataset(Dataset):
         angle = (group + float(torch.rand(()))) * DEGREES_PER_GROUP if self.jitter else float(self.angles[v])
         gait = self.gaits[g]
         gait = rotate_y(gait, angle, origin=gait[0, 0])
+        if self.project_2d:       # what a camera sees of the rotated walker: x, and y pointing down
+            gait = np.ascontiguousarray(gait[..., :2] * np.array([1.0, -1.0], np.float32))
         emotion = int(self.emotions[g])
         return {"gait": torch.from_numpy(gait), "target": int(class_index(emotion, group)),
                 "emotion": emotion, "group": group, "angle": angle}
@@ -55,8 +62,15 @@ class EmotionDataModule(L.LightningDataModule):
     def __init__(self, source: Callable[[], ReadResult], *, name: str = "emotion", gait_length: int = 75,
                  split: str | Mapping[str, float] = "holdout", split_by: str = "key", seed: int = 0,
                  view_angles: Sequence[float] = PROXEMO_VIEW_ANGLES, jitter_angles: bool = True,
-                 batch_size: int = 64, num_workers: int = 0, eval_batch_size: int | None = None):
+                 batch_size: int = 64, num_workers: int = 0, eval_batch_size: int | None = None,
+                 projection: str | None = None, channels: int | None = None):
         super().__init__()
+        if projection not in (None, "2d"):
+            raise ValueError(f"projection must be null or '2d', got {projection!r}")
+        self.project_2d = projection == "2d"
+        self.channels = 2 if self.project_2d else 3
+        if channels is not None and int(channels) != self.channels:
+            raise ValueError(f"channels={channels} does not match projection={projection!r} ({self.channels})")
         if split_by not in ("key", "subject", "sequence"):
             raise ValueError(f"split_by must be 'key', 'subject' or 'sequence', got {split_by!r}")
         self.source, self.name = source, name
@@ -99,7 +113,7 @@ class EmotionDataModule(L.LightningDataModule):
             self.split_keys[s] = [records[i].key for i in ii]
             if len(ii):
                 self._data[s] = ViewDataset(gaits[ii], emotions[ii], self.view_angles,
-                                            jitter=self.jitter_angles and s == "train")
+                                            jitter=self.jitter_angles and s == "train", project_2d=self.project_2d)
         # the paper's protocol has no test split: test on validation, and say so
         self.test_split = "test" if "test" in self._data else "val"
         counts = {s: np.bincount(emotions[ii], minlength=NUM_EMOTIONS).tolist() for s, ii in idx.items()}
@@ -107,7 +121,8 @@ class EmotionDataModule(L.LightningDataModule):
                        "seed": self.seed, "fractions": self.fractions, "test_split": self.test_split,
                        "gaits_per_split": {s: len(ii) for s, ii in idx.items()},
                        "emotion_counts_per_split": {s: dict(zip(EMOTIONS, c)) for s, c in counts.items()},
-                       "view_angles": self.view_angles, "gait_length": self.gait_length, "fps": self.fps}
+                       "view_angles": self.view_angles, "gait_length": self.gait_length, "fps": self.fps,
+                       "channels": self.channels}
         log.info("%s: gaits per split %s", self.name, self.report["gaits_per_split"])
 
     def write_split(self, path: str | Path) -> None:

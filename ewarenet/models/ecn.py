@@ -41,6 +41,7 @@ class ECNConfig:
     padding: int = 0
     head: str = "proxemo"            # "proxemo" (ProxEmo's conv head) or "pooled" (any size)
     input_scale: float = 1.0 / 255.0
+    in_channels: int = 3             # 3 = xyz; 2 = image-plane gaits (x, y down), e.g. for PoseTrack
 
     def __post_init__(self):
         self.image_size = [int(s) for s in (self.image_size if isinstance(self.image_size, (list, tuple))
@@ -91,7 +92,7 @@ class ECN(nn.Module):
 
         pool = nn.MaxPool2d(3, 2)
         self.features = nn.Sequential(
-            conv(3, c0), nn.ReLU(), conv(c0, g * c0), nn.ReLU(), pool,
+            conv(cfg.in_channels, c0), nn.ReLU(), conv(c0, g * c0), nn.ReLU(), pool,
             conv(g * c0, g * c0, g), nn.ReLU(), pool, nn.BatchNorm2d(g * c0), nn.Dropout(cfg.dropout),
             conv(g * c0, g * c1, g), nn.ReLU(), pool,
             conv(g * c1, g * c1, g), nn.ReLU(), pool, nn.BatchNorm2d(g * c1), nn.Dropout(cfg.dropout),
@@ -119,6 +120,7 @@ class EmotionNet(nn.Module):
         self.image_size: List[int] = list(cfg.image_size)
         self.gait_length = int(cfg.gait_length)
         self.center_root = bool(cfg.center_root)
+        self.in_channels = int(cfg.in_channels)
         self.ecn = ECN(cfg)
 
     def embed(self, gaits: torch.Tensor) -> torch.Tensor:

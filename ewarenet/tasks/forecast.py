@@ -164,9 +164,38 @@ class ForecastTask(L.LightningModule):
 
     def test_step(self, batch, batch_idx):
         self._eval_step(batch, "test")
+        if batch_idx == 0:
+            self._picture_batch = batch
 
     def on_test_epoch_end(self):
         self._eval_epoch_end("test")
+        self._draw_predictions()
+
+    def _draw_predictions(self, k: int = 3) -> None:
+        """Predicted vs true skeletons for a few test windows: PNG in the run directory + TensorBoard."""
+        batch = getattr(self, "_picture_batch", None)
+        if batch is None or self._trainer is None or not self.trainer.is_global_zero:
+            return
+        from ewarenet.plots import forecast_figure
+        from ewarenet.skeleton import PARENTS
+
+        n = batch["obs"].shape[0]
+        pick = torch.unique(torch.linspace(0, n - 1, min(k, n)).long())      # spread over the batch
+        sub = {key: (v[pick] if torch.is_tensor(v) else v) for key, v in batch.items()}
+        with torch.no_grad():
+            pred = self(sub["obs"], sub["obs_mask"], self.emotion(sub))
+        fig = forecast_figure(sub["obs"].cpu().numpy(), sub["future"].cpu().numpy(),
+                              pred.cpu().numpy(), PARENTS, title=self.hparams.model["name"])
+        root = getattr(self.trainer, "default_root_dir", None)
+        if root:
+            fig.savefig(Path(root) / "predictions.png")
+        exp = getattr(self.logger, "experiment", None)
+        if exp is not None and hasattr(exp, "add_figure"):
+            exp.add_figure("test/predictions", fig, self.current_epoch)
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+        self._picture_batch = None
 
     def configure_optimizers(self):
         if not self.trainable:
