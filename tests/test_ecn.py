@@ -55,3 +55,9 @@ def test_emotion_net_scripts_and_matches_eager():
     for shape in [(1, 30, 16, 3), (7, 90, 16, 3)]:
         x = torch.randn(shape)
         torch.testing.assert_close(scripted(x), net(x))
+
+
+def test_two_channel_network_for_image_plane_gaits():
+    net = EmotionNet(ECNConfig(image_size=[32, 32], channels=[4, 8, 4], padding=1, head="pooled", in_channels=2)).eval()
+    assert net.ecn.features[0].in_channels == 2
+    assert net(torch.randn(3, 40, 16, 2)).shape == (3, 16)

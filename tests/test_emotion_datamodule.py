@@ -78,3 +78,16 @@ def test_unlabelled_gaits_are_a_clear_error():
 def test_empty_source_is_a_clear_error():
     with pytest.raises(ValueError, match="no gaits"):
         EmotionDataModule(lambda: ReadResult([], [Skip("a.h5", "k", "NaN")])).setup()
+
+
+def test_2d_projection_is_the_rotated_view_on_the_image_plane():
+    dm3 = EmotionDataModule(_source(), seed=0, jitter_angles=False)
+    dm2 = EmotionDataModule(_source(), seed=0, jitter_angles=False, projection="2d")
+    dm3.setup()
+    dm2.setup()
+    a, b = dm3._data["val"][1], dm2._data["val"][1]
+    assert b["gait"].shape == (75, 16, 2) and dm2.channels == 2 and b["target"] == a["target"]
+    np.testing.assert_allclose(b["gait"][..., 0], a["gait"][..., 0])
+    np.testing.assert_allclose(b["gait"][..., 1], -a["gait"][..., 1])       # y down, as in images
+    with pytest.raises(ValueError, match="projection"):
+        EmotionDataModule(_source(), projection="3d")

@@ -10,16 +10,14 @@ same rule the embedding applies), so batches stack.
 """
 from __future__ import annotations
 
-import json
 import logging
 from collections.abc import Callable, Mapping, Sequence
-from pathlib import Path
 
-import lightning as L
 import numpy as np
 import torch
-from torch.utils.data import DataLoader, Dataset
+from torch.utils.data import Dataset
 
+from ewarenet.datamodules.base import SplitDataModule
 from ewarenet.datamodules.splits import resolve_fractions, split_groups
 from ewarenet.embedding import DEGREES_PER_GROUP, PROXEMO_VIEW_ANGLES, class_index, fit_length_np, view_group
 from ewarenet.records import ReadResult
@@ -56,7 +54,7 @@ class ViewDataset(Dataset):
                 "emotion": emotion, "group": group, "angle": angle}
 
 
-class EmotionDataModule(L.LightningDataModule):
+class EmotionDataModule(SplitDataModule):
     kind = "emotion"
 
     def __init__(self, source: Callable[[], ReadResult], *, name: str = "emotion", gait_length: int = 75,
@@ -64,7 +62,7 @@ class EmotionDataModule(L.LightningDataModule):
                  view_angles: Sequence[float] = PROXEMO_VIEW_ANGLES, jitter_angles: bool = True,
                  batch_size: int = 64, num_workers: int = 0, eval_batch_size: int | None = None,
                  projection: str | None = None, channels: int | None = None):
-        super().__init__()
+        super().__init__(batch_size, eval_batch_size, num_workers)
         if projection not in (None, "2d"):
             raise ValueError(f"projection must be null or '2d', got {projection!r}")
         self.project_2d = projection == "2d"
@@ -78,12 +76,7 @@ class EmotionDataModule(L.LightningDataModule):
         self.fractions = resolve_fractions(split)
         self.view_angles = [float(a) for a in view_angles]
         self.jitter_angles = bool(jitter_angles)
-        self.batch_size, self.num_workers = int(batch_size), int(num_workers)
-        self.eval_batch_size = int(eval_batch_size or 4 * batch_size)
         self.fps: float | None = None
-        self.report: dict = {}
-        self.split_keys: dict[str, list[str]] = {}
-        self._data: dict[str, ViewDataset] = {}
 
     def setup(self, stage: str | None = None) -> None:
         if self._data:
@@ -124,21 +117,3 @@ class EmotionDataModule(L.LightningDataModule):
                        "view_angles": self.view_angles, "gait_length": self.gait_length, "fps": self.fps,
                        "channels": self.channels}
         log.info("%s: gaits per split %s", self.name, self.report["gaits_per_split"])
-
-    def write_split(self, path: str | Path) -> None:
-        """Record the split (which gait went where) and the data report in the run directory."""
-        Path(path).write_text(json.dumps({**self.report, "keys": self.split_keys}, indent=1))
-
-    def _loader(self, split: str, train: bool) -> DataLoader:
-        return DataLoader(self._data[split], batch_size=self.batch_size if train else self.eval_batch_size,
-                          shuffle=train, num_workers=self.num_workers, drop_last=False,
-                          persistent_workers=self.num_workers > 0)
-
-    def train_dataloader(self):
-        return self._loader("train", True)
-
-    def val_dataloader(self):
-        return self._loader("val", False)
-
-    def test_dataloader(self):
-        return self._loader(self.test_split, False)

@@ -18,16 +18,14 @@ exposed as ``stats`` for the model and the exported artifact. Batches are not no
 """
 from __future__ import annotations
 
-import json
 import logging
 from collections.abc import Callable, Mapping
-from pathlib import Path
 
-import lightning as L
 import numpy as np
 import torch
-from torch.utils.data import DataLoader, Dataset
+from torch.utils.data import Dataset
 
+from ewarenet.datamodules.base import SplitDataModule
 from ewarenet.datamodules.splits import resolve_fractions, split_groups
 from ewarenet.records import GaitRecord, ReadResult
 
@@ -95,7 +93,7 @@ def window_starts(length: int, span: int, stride: int) -> np.ndarray:
     return np.arange(0, length - span + 1, stride) if length >= span else np.zeros(0, int)
 
 
-class ForecastDataModule(L.LightningDataModule):
+class ForecastDataModule(SplitDataModule):
     kind = "forecast"
 
     def __init__(self, source: Callable[[], ReadResult], *, name: str = "forecast", fps: float = 30.0,
@@ -103,7 +101,7 @@ class ForecastDataModule(L.LightningDataModule):
                  split: str | Mapping = "holdout", split_by: str = "subject", seed: int = 0,
                  min_observed: float = 0.5, batch_size: int = 64, eval_batch_size: int | None = None,
                  num_workers: int = 0):
-        super().__init__()
+        super().__init__(batch_size, eval_batch_size, num_workers)
         if coords not in COORDS:
             raise ValueError(f"coords must be one of {COORDS}, got {coords!r}")
         if split_by not in ("key", "subject", "sequence"):
@@ -115,14 +113,9 @@ class ForecastDataModule(L.LightningDataModule):
         self.coords, self.split_by, self.seed = coords, split_by, int(seed)
         self.split_cfg = split
         self.min_observed = float(min_observed)
-        self.batch_size, self.num_workers = int(batch_size), int(num_workers)
-        self.eval_batch_size = int(eval_batch_size or 4 * batch_size)
         self.expected_channels = None if channels is None else int(channels)
         self.channels: int | None = None
         self.stats: dict = {}
-        self.report: dict = {}
-        self.split_keys: dict[str, list[str]] = {}
-        self._data: dict[str, WindowDataset] = {}
 
     # --- splits -------------------------------------------------------------------------------
     def _split(self, records: list[GaitRecord]) -> dict[str, np.ndarray]:
@@ -232,19 +225,5 @@ class ForecastDataModule(L.LightningDataModule):
                 "velocity_std": np.maximum(vstd, floor).astype(np.float32).tolist(),
                 "computed_on": f"train split, {n} windows, observed frames only"}
 
-    def write_split(self, path: str | Path) -> None:
-        Path(path).write_text(json.dumps({**self.report, "stats": self.stats, "keys": self.split_keys}, indent=1))
-
-    def _loader(self, split: str, train: bool) -> DataLoader:
-        return DataLoader(self._data[split], batch_size=self.batch_size if train else self.eval_batch_size,
-                          shuffle=train, num_workers=self.num_workers, persistent_workers=self.num_workers > 0)
-
-    def train_dataloader(self):
-        return self._loader("train", True)
-
-    def val_dataloader(self):
-        return self._loader("val", False)
-
-    def test_dataloader(self):
-        return self._loader(self.test_split, False)
-
+    def split_record(self) -> dict:
+        return {**self.report, "stats": self.stats, "keys": self.split_keys}
