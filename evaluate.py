@@ -149,7 +149,8 @@ def aggregate(rows: list[dict]) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def _section(table: pd.DataFrame, metrics: dict, scale: float, fmt: str) -> list[str]:
+def _section(table: pd.DataFrame, metrics: dict, scale, fmt: str) -> list[str]:
+    """``scale``: a number, or a function of the metric name giving one."""
     cols = [m for m in metrics if f"{m}_mean" in table.columns and table[f"{m}_mean"].notna().any()]
     head = ["model", "experiment", "split", *cols, "n", "seeds", "config"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -160,7 +161,8 @@ def _section(table: pd.DataFrame, metrics: dict, scale: float, fmt: str) -> list
             if pd.isna(r.get(f"{m}_mean")):
                 cells.append("-")
                 continue
-            s = f"{scale * r[f'{m}_mean']:{fmt}} ± {scale * r[f'{m}_std']:{fmt}}"
+            k = scale(m) if callable(scale) else scale
+            s = f"{k * r[f'{m}_mean']:{fmt}} ± {k * r[f'{m}_std']:{fmt}}"
             cells.append(f"**{s}**" if len(table) > 1 and np.isclose(r[f"{m}_mean"], best[m]) else s)
         cells += [str(r["n"]), str(r["seeds"]), f"`{r['config_hash']}`"]
         lines.append("| " + " | ".join(cells) + " |")
@@ -169,16 +171,18 @@ def _section(table: pd.DataFrame, metrics: dict, scale: float, fmt: str) -> list
 
 def to_markdown(table: pd.DataFrame) -> str:
     lines = []
-    for (kind, data), t in table.groupby(["kind", "data"], sort=True):
-        lines += [f"## {data} ({kind})", ""]
+    for (kind, data, split), t in table.groupby(["kind", "data", "split"], sort=True):
+        lines += [f"## {data} ({kind}, {split} split)", ""]
         if kind == "emotion":
             lines += _section(t, EMOTION_METRICS, 100.0, ".1f")
             lines += ["", "Percentages."]
         else:
-            lines += _section(t.sort_values("mpjpe_mean"), FORECAST_METRICS, 1000.0, ".1f")
-            lines += ["", "Errors x 1000 in the data's units (millimetres for 3D data in metres, milli-pixels for "
-                      "2D). mpjpe@k = mean per-joint l2 error at future frame k (the paper's 'MSE'); mse = "
-                      "mean squared l2 error; ade / fde = root trajectory. Free-running decoding."]
+            lines += _section(t.sort_values("mpjpe_mean"), FORECAST_METRICS,
+                              lambda m: 1e6 if m.startswith("mse") else 1e3, ".1f")
+            lines += ["", "For 3D data in metres: errors in millimetres, mse in mm^2 (for 2D pixel data: "
+                      "milli-pixels and milli-pixels^2 x 1000). mpjpe@k = mean per-joint l2 error at future frame "
+                      "k, the paper's 'MSE'; mpjpe = over all future frames; mse = mean squared l2 error; ade / "
+                      "fde = root trajectory. Free-running decoding."]
         lines.append("")
     lines.append("Mean ± sample std over seeds (0 with one seed); bold = best mean per column. Each checkpoint "
                  "was chosen on validation only.")

@@ -72,13 +72,15 @@ def train(cfg: DictConfig) -> dict:
 
     datamodule = hydra.utils.instantiate(cfg.data)
     task = hydra.utils.instantiate(cfg.model)
+    _check_pairing(datamodule, task, cfg)
     emotion_stage = None
     if isinstance(task, ForecastTask) and task.hparams.emotion_source == "ecn" and not task.hparams.ecn_path:
         emotion_stage = _train_emotion_stage(cfg, run_dir)
         cfg.model.ecn_path = str(run_dir / "ecn" / "export" / "ecn.pt")
+        if rank0:   # the config on disk is the one this stage trains with
+            (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
         L.seed_everything(int(cfg.seed), workers=True)
         task = hydra.utils.instantiate(cfg.model)
-    _check_pairing(datamodule, task, cfg)
     monitor = cfg.checkpoint.monitor or task.monitor
     mode = cfg.checkpoint.mode or task.monitor_mode
     if not getattr(task, "trainable", True):
@@ -88,7 +90,9 @@ def train(cfg: DictConfig) -> dict:
     logger = TensorBoardLogger(save_dir=str(run_dir), name="tensorboard", version="", default_hp_metric=False)
     trainer = hydra.utils.instantiate(cfg.trainer, logger=logger, callbacks=[ckpt, LearningRateMonitor("epoch")],
                                       default_root_dir=str(run_dir))
-    resume_from = resume_checkpoint(cfg.resume, run_dir)
+    # a pipeline interrupted during stage 1 has no main checkpoint yet: its main stage starts fresh
+    interrupted_in_stage_1 = emotion_stage is not None and not (run_dir / "checkpoints" / "last.ckpt").is_file()
+    resume_from = None if interrupted_in_stage_1 else resume_checkpoint(cfg.resume, run_dir)
     start = _StartEpoch()
     trainer.callbacks.append(start)
     trainer.fit(task, datamodule=datamodule, ckpt_path=resume_from)
@@ -140,6 +144,7 @@ def _train_emotion_stage(cfg: DictConfig, run_dir: Path) -> dict:
     stage.trainer.max_epochs = cfg.ecn.max_epochs
     stage.paths.output_dir = str(stage_dir)
     stage.choices = cfg.ecn.choices
+    stage.checkpoint = {"monitor": None, "mode": None}     # the emotion task's own
     stage.resume = bool(cfg.resume) and (stage_dir / "checkpoints" / "last.ckpt").is_file()
     stage.export = True
     log.info("training the emotion network first (%s)", stage_dir)

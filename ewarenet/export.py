@@ -16,6 +16,7 @@ from torch import nn
 
 import ewarenet
 from ewarenet.embedding import DEGREES_PER_GROUP, NUM_VIEW_GROUPS
+from ewarenet.models.baselines import fill_unobserved, last_observed
 from ewarenet.models.ecn import EmotionNet, split_probabilities
 from ewarenet.skeleton import EMOTIONS, JOINTS, NUM_JOINTS, PARENTS
 
@@ -127,6 +128,8 @@ class IntentArtifact(nn.Module):
             raise RuntimeError("need at least one pedestrian")
         if mask is None:
             m = torch.ones(gaits.shape[:3], dtype=torch.bool, device=gaits.device)
+            if not bool(torch.isfinite(gaits).all()):
+                raise RuntimeError("gaits contain NaN or inf; pass a mask marking unobserved joints False")
         else:
             if list(mask.shape) != list(gaits.shape[:3]):
                 raise RuntimeError("mask must have shape " + str(list(gaits.shape[:3])) + ", got " + str(list(mask.shape)))
@@ -134,25 +137,27 @@ class IntentArtifact(nn.Module):
         finite = torch.isfinite(gaits).all(-1)
         if bool((m & ~finite).any()):
             raise RuntimeError("observed joints contain NaN or inf; mark unobserved joints False in the mask")
+        if not bool(m.any(2).any(1).all()):
+            raise RuntimeError("a pedestrian has no observed joint in any frame")
         return m
 
     def predict(self, gaits: torch.Tensor, m: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
         g = torch.where(m.unsqueeze(-1), gaits, torch.zeros_like(gaits)).float()
         origin = torch.zeros_like(g[:, :1, :1])
-        if self.coords == "last_frame":
-            origin = g[:, -1:, :1]
+        if self.coords == "last_frame":      # the root where it was last seen, as the training windows
+            origin = last_observed(g[:, :, :1], m[:, :, :1]).unsqueeze(1)
         elif self.coords == "root_relative":
             origin = g[:, :, :1]
         x = (g - origin - self.norm_mean) / self.norm_std
         y = self.forecaster(x, m, emotion) * self.norm_std + self.norm_mean
-        if self.coords == "root_relative":
-            return y + g[:, -1:, :1]        # pose only: placed at the last observed root
+        if self.coords == "root_relative":   # pose only: placed at the last observed root
+            return y + last_observed(g[:, :, :1], m[:, :, :1]).unsqueeze(1)
         return y + origin
 
     def forward(self, gaits: torch.Tensor, mask: Optional[torch.Tensor] = None
                 ) -> Tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         m = self._check(gaits, mask)
-        filled = torch.where(m.unsqueeze(-1), gaits, torch.zeros_like(gaits)).float()
+        filled = fill_unobserved(torch.where(m.unsqueeze(-1), gaits, torch.zeros_like(gaits)).float(), m)
         emotion, view = self.emotion_net(filled)
         return emotion, view, self.predict(gaits, m, emotion)
 
@@ -168,6 +173,9 @@ class ForecasterArtifact(nn.Module):
         m = self.intent._check(gaits, mask)
         if emotion.dim() != 2 or emotion.size(0) != gaits.size(0) or emotion.size(1) != 4:
             raise RuntimeError("emotion must be (N, 4) probabilities in the manifest's order, got " + str(list(emotion.shape)))
+        if not bool(torch.isfinite(emotion).all()) or bool((emotion < 0).any()) or \
+                bool(((emotion.sum(1) - 1.0).abs() > 1e-3).any()):
+            raise RuntimeError("emotion must hold probabilities: finite, >= 0, each row summing to 1")
         return self.intent.predict(gaits, m, emotion.float())
 
 
@@ -194,7 +202,9 @@ def intent_manifest(*, name: str, obs_frames: int, pred_frames: int, channels: i
                     "note": None if has_ecn else "uniform: no emotion network for these coordinates"},
                    {"name": "view_group_probs", "shape": ["N", 4]},
                    {"name": "future", "shape": ["N", pred_frames, NUM_JOINTS, channels],
-                    "meaning": "predicted future gaits, same coordinates as the input"}]
+                    "meaning": "predicted future gaits, same coordinates as the input" if coords != "root_relative"
+                    else "predicted future poses (trained root-relative, so no trajectory), placed at the last "
+                         "observed root position"}]
     return {"artifact": name, "manifest_format": MANIFEST_FORMAT, "package": "ewarenet",
             "package_version": ewarenet.__version__, "torch_version": torch.__version__,
             "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),

@@ -89,7 +89,7 @@ def from_ntu25(joints: np.ndarray, tracking_state: np.ndarray | None = None
 def from_coco17(keypoints: np.ndarray, visible: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(..., 17, C)`` PoseTrack/COCO keypoints + visibility -> ``(..., 16, C)`` and a mask.
 
-    head = mean(head_bottom, head_top), falling back to head_top, then the nose.
+    head = mean(head_bottom, head_top), falling back to head_top, then head_bottom, then the nose.
     Unobserved joints are set to 0 so no NaN leaks downstream; read the mask.
     """
     kp = np.asarray(keypoints, dtype=np.float32)
@@ -102,8 +102,9 @@ def from_coco17(keypoints: np.ndarray, visible: np.ndarray) -> tuple[np.ndarray,
         out[..., c, :] = kp[..., k, :]
         mask[..., c] = vis[..., k]
     both = vis[..., 1] & vis[..., 2]
+    # each fallback only where its own keypoint is visible: top, then bottom, then the nose
     head = np.where(both[..., None], 0.5 * (kp[..., 1, :] + kp[..., 2, :]),
-                    np.where(vis[..., 2:3], kp[..., 2, :], kp[..., 0, :]))
+                    np.where(vis[..., 2:3], kp[..., 2, :], np.where(vis[..., 1:2], kp[..., 1, :], kp[..., 0, :])))
     out[..., 3, :] = head
     mask[..., 3] = vis[..., 1] | vis[..., 2] | vis[..., 0]
     out, mask = derive_trunk(out, mask)

@@ -11,12 +11,14 @@ OUT=${OUT:-outputs/table}
 EXTRA=${EXTRA:-}
 METHODS=zero_velocity,constant_velocity,gru,dct_mlp,transformer_nogate,transformer
 
-# one emotion network for every gated forecaster (trained on the synthetic emotional walkers)
-if [ ! -f "$OUT/ecn/export/ecn.pt" ]; then
-  python train.py model=ecn_cpu data=synthetic hydra.run.dir="$OUT/ecn" trainer.enable_progress_bar=false
-fi
+# one emotion network for every gated forecaster, trained on the synthetic emotional walkers:
+# 3D for 3D data, on image-plane projections for 2D data (PoseTrack)
 for data in $DATASETS; do
-  python train.py -m data="$data" model="$METHODS" seed="$SEEDS" ++model.ecn_path="$OUT/ecn/export/ecn.pt" \
+  if [ "$data" = posetrack ]; then ecn=ecn2d; ecn_data=synthetic_2d; else ecn=ecn; ecn_data=synthetic; fi
+  if [ ! -f "$OUT/$ecn/export/ecn.pt" ]; then
+    python train.py model=ecn_cpu data=$ecn_data hydra.run.dir="$OUT/$ecn" trainer.enable_progress_bar=false
+  fi
+  python train.py -m data="$data" model="$METHODS" seed="$SEEDS" ++model.ecn_path="$OUT/$ecn/export/ecn.pt" \
     hydra.sweep.dir="$OUT/$data" trainer.enable_progress_bar=false $EXTRA
 done
 runs=$(printf '%s,' $(for d in $DATASETS; do echo "$OUT/$d"; done))

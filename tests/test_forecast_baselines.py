@@ -66,4 +66,6 @@ def test_mismatched_data_and_model_is_a_clear_error(train_cfg):
     from train import train
 
     with pytest.raises(ValueError, match="needs forecast data"):
-        train(train_cfg(["model=zero_velocity"]))
+        train(train_cfg(["data=synthetic", "model=zero_velocity"]))
+    with pytest.raises(ValueError, match="needs emotion data"):
+        train(train_cfg(["model=ecn_cpu"], name="b"))      # default data: synthetic_walks

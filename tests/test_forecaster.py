@@ -32,11 +32,15 @@ def test_shapes_and_scripting(decoding, c):
             torch.testing.assert_close(s(obs[:n], mask[:n], emo[:n]), y, atol=1e-5, rtol=1e-5)
 
 
-def test_untrained_model_is_zero_velocity():
+def test_untrained_model_is_zero_velocity_from_each_joints_last_sighting():
     m = EmotionForecaster(ForecasterConfig(**SMALL)).eval()
     obs, mask, emo = _inputs()
+    mask[:, -1] = True
+    mask[0, -2:, 4] = False                     # joint 4 of pedestrian 0 unseen in the last 2 frames
+    obs[0, -2:, 4] = 999.0                      # ... and holding junk there
     y = m(obs, mask, emo)
-    assert torch.equal(y, obs[:, -1:].expand(-1, 6, -1, -1))
+    assert torch.equal(y[1:], obs[1:, -1:].expand(-1, 6, -1, -1))
+    assert torch.equal(y[0, :, 4], obs[0, -3, 4].expand(6, -1))
 
 
 def test_kv_cache_decoding_equals_reencoding_every_step():

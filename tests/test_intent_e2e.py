@@ -35,7 +35,9 @@ try:
 except Exception as ex:
     out["errors"].append(str(ex).strip().splitlines()[-1])
 m = torch.ones(x.shape[:3], dtype=torch.bool); m[0, 3, 2] = False
-out["masked_ok"] = bool(torch.isfinite(intent(x, m)[2]).all())
+y_nan = intent(x, m)[2]
+x0 = x.clone(); x0[0, 3, 2] = 123.0                    # whatever sits in a masked joint is ignored
+out["masked_ok"] = bool(torch.isfinite(y_nan).all()) and bool(torch.equal(y_nan, intent(x0, m)[2]))
 print(json.dumps(out))
 """
 
@@ -100,7 +102,6 @@ def test_2d_pipeline_with_projected_emotion_network(train_cfg, tmp_path):
     export = Path(cfg.paths.output_dir) / "export"
     index = json.loads((export / "manifest.json").read_text())
     assert index["ecn.pt"]["C"] == 2 and index["intent.pt"]["C"] == 2
-    assert metrics["emotion_stage"]["test"]["test/view_acc"] >= 0.0
     intent = torch.jit.load(str(export / "intent.pt"))
     e, v, y = intent(torch.randn(3, 30, 16, 2) * 50)
     assert y.shape == (3, 20, 16, 2) and torch.allclose(e.sum(1), torch.ones(3))

@@ -158,7 +158,13 @@ def test_evaluate_forecast_table_with_baselines(train_cfg, tmp_path):
     dct = table[table["model"] == "dct_mlp"].iloc[0]
     assert dct["n"] == 2 and dct["seeds"] == "0 1"
     md = (out / "table.md").read_text()
-    assert "## synthetic_walks (forecast)" in md and "mpjpe@30" in md and "**" in md
+    assert "## synthetic_walks (forecast, test split)" in md and "mpjpe@30" in md
+    # bold marks the lowest error: the row of the model with the smallest mean mpjpe@30
+    best_model = table.loc[table["mpjpe@30_mean"].idxmin(), "model"]
+    header = next(line for line in md.splitlines() if line.startswith("| model"))
+    col = header.split("|").index(" mpjpe@30 ")
+    best_row = next(line for line in md.splitlines() if line.startswith(f"| {best_model} |"))
+    assert best_row.split("|")[col].strip().startswith("**")
     assert (out / "horizon_synthetic_walks.png").is_file()
     zv = table[table["model"] == "zero_velocity"].iloc[0]
     cv = table[table["model"] == "constant_velocity"].iloc[0]

@@ -108,6 +108,8 @@ class EmotionDataModule(SplitDataModule):
                 self._data[s] = ViewDataset(gaits[ii], emotions[ii], self.view_angles,
                                             jitter=self.jitter_angles and s == "train", project_2d=self.project_2d)
         # the paper's protocol has no test split: test on validation, and say so
+        if self.fractions["test"] > 0 and "test" not in self._data:
+            raise ValueError(f"{self.name}: the test split is empty")
         self.test_split = "test" if "test" in self._data else "val"
         counts = {s: np.bincount(emotions[ii], minlength=NUM_EMOTIONS).tolist() for s, ii in idx.items()}
         self.report = {"dataset": self.name, "read": result.summary(), "split_by": self.split_by,

@@ -26,7 +26,7 @@ import torch
 from torch.utils.data import Dataset
 
 from ewarenet.datamodules.base import SplitDataModule
-from ewarenet.datamodules.splits import resolve_fractions, split_groups
+from ewarenet.datamodules.splits import plain, resolve_fractions, split_groups
 from ewarenet.records import GaitRecord, ReadResult
 
 log = logging.getLogger(__name__)
@@ -71,7 +71,7 @@ class WindowDataset(Dataset):
         k, s = self.windows[i]
         g = self.tracks[k][s:s + self.obs + self.pred]
         m = self.masks[k][s:s + self.obs + self.pred]
-        return transform(g, self.coords, self.obs), m
+        return transform(g, self.coords, self.obs, m), m
 
     def __getitem__(self, i: int):
         g, m = self.window(int(i))
@@ -81,11 +81,20 @@ class WindowDataset(Dataset):
                 "emotion": int(self.emotions[k]), "track": k}
 
 
-def transform(window: np.ndarray, coords: str, obs_frames: int) -> np.ndarray:
+def last_observed_root(window: np.ndarray, mask: np.ndarray | None, obs_frames: int) -> np.ndarray:
+    """The root's position in the last observed frame where it was observed (the window's origin)."""
+    if mask is not None:
+        seen = np.flatnonzero(mask[:obs_frames, 0])
+        if len(seen):
+            return window[seen[-1], 0]
+    return window[obs_frames - 1, 0]
+
+
+def transform(window: np.ndarray, coords: str, obs_frames: int, mask: np.ndarray | None = None) -> np.ndarray:
     if coords == "global":
         return window.astype(np.float32, copy=True)
     if coords == "last_frame":
-        return (window - window[obs_frames - 1, 0]).astype(np.float32)
+        return (window - last_observed_root(window, mask, obs_frames)).astype(np.float32)
     return (window - window[:, :1]).astype(np.float32)        # root_relative
 
 
@@ -111,7 +120,7 @@ class ForecastDataModule(SplitDataModule):
         self.source, self.name, self.fps = source, name, float(fps)
         self.obs_frames, self.pred_frames, self.stride = int(obs_frames), int(pred_frames), int(stride)
         self.coords, self.split_by, self.seed = coords, split_by, int(seed)
-        self.split_cfg = split
+        self.split_cfg = plain(split)
         self.min_observed = float(min_observed)
         self.expected_channels = None if channels is None else int(channels)
         self.channels: int | None = None
@@ -170,8 +179,10 @@ class ForecastDataModule(SplitDataModule):
             wins = []
             for k in ii:
                 for st in window_starts(len(tracks[k]), span, self.stride):
-                    # a window whose observed part is mostly unobserved teaches nothing
-                    if masks[k][st:st + self.obs_frames].mean() >= self.min_observed:
+                    # a window whose observed part is mostly unobserved teaches nothing, and one
+                    # that never sees the root has no origin
+                    obs_m = masks[k][st:st + self.obs_frames]
+                    if obs_m.mean() >= self.min_observed and obs_m[:, 0].any():
                         wins.append((k, st))
                     else:
                         dropped_windows += 1
@@ -181,13 +192,18 @@ class ForecastDataModule(SplitDataModule):
         if "train" not in self._data or "val" not in self._data:
             raise ValueError(f"{self.name}: the split left no training or no validation windows "
                              f"({ {s: len(v) for s, v in idx.items()} } tracks per split)")
+        cross_subject = isinstance(self.split_cfg, Mapping) and "train_subjects" in self.split_cfg
+        wants_test = cross_subject or resolve_fractions(self.split_cfg)["test"] > 0
+        if wants_test and "test" not in self._data:
+            raise ValueError(f"{self.name}: the test split has no windows "
+                             f"({ {s: len(v) for s, v in idx.items()} } tracks per split)")
         self.test_split = "test" if "test" in self._data else "val"
         self.stats = self._statistics(self._data["train"])
         self.report = {
             "dataset": self.name, "read": result.summary(), "fps": self.fps, "channels": self.channels,
             "obs_frames": self.obs_frames, "pred_frames": self.pred_frames, "stride": self.stride,
             "coords": self.coords, "split_by": self.split_by, "seed": self.seed,
-            "split": self.split_cfg if isinstance(self.split_cfg, str) else dict(self.split_cfg),
+            "split": self.split_cfg,
             "test_split": self.test_split, "tracks_too_short": short,
             "windows_dropped_unobserved": dropped_windows,
             "tracks_per_split": {s: len(ii) for s, ii in idx.items()},

@@ -13,6 +13,16 @@ SPLIT_PROTOCOLS: dict[str, dict[str, float]] = {
 }
 
 
+def plain(x):
+    """Mappings and sequences (e.g. OmegaConf containers from Hydra) -> dicts and lists, so a split
+    config can be written to JSON and compared."""
+    if isinstance(x, Mapping):
+        return {str(k): plain(v) for k, v in x.items()}
+    if isinstance(x, Sequence) and not isinstance(x, str):
+        return [plain(v) for v in x]
+    return x
+
+
 def resolve_fractions(split: str | Mapping[str, float]) -> dict[str, float]:
     if isinstance(split, str):
         if split not in SPLIT_PROTOCOLS:

@@ -45,6 +45,8 @@ def _load(path: Path) -> dict:
         raise DataError(path, "file", f"not a readable .npz file ({e})") from None
     except ValueError as e:       # object arrays need pickle, which we never enable
         raise DataError(path, "file", f"cannot load without pickle ({e}); store ids as str or int arrays") from None
+    except Exception as e:  # noqa: BLE001 - a corrupt member (zlib, CRC, ...) is still a broken file
+        raise DataError(path, "file", f"corrupt .npz member ({type(e).__name__}: {e})") from None
 
 
 def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") -> ReadResult:
@@ -81,7 +83,7 @@ def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") ->
     ids = {k: field(k, (n,), "any") for k in _ID_FIELDS}
     if "fps" in z:
         f = z["fps"]
-        if f.shape != () or not np.isfinite(f) or float(f) <= 0:
+        if f.shape != () or not np.issubdtype(f.dtype, np.number) or not np.isfinite(f) or float(f) <= 0:
             raise DataError(path, "fps", f"expected a positive scalar, got {f!r}")
         fps = float(f)
     out = ReadResult([], [])

@@ -340,6 +340,8 @@ def parse_skeleton(path: str | Path) -> dict:
     num_frames = _count_line(text, 0, "the number of frames")
     if num_frames == 0:
         raise DataError(p, "line 1", "the file announces 0 frames")
+    if num_frames > n - 1:       # every frame needs at least its body-count line: fail before allocating
+        raise DataError(p, f"line {n}", f"file ends after {n} lines but announces {num_frames} frames (truncated)")
 
     info_rows: list[int] = []
     frame_of: list[int] = []

@@ -231,7 +231,14 @@ def _keypoint_array(rows: list[list], ann_index: list[int], path: Path) -> np.nd
             for pos, v in enumerate(row):
                 if isinstance(v, bool) or not isinstance(v, (int, float)):
                     raise _keypoint_error(path, j, pos, v, f"is a JSON {type(v).__name__}, expected a number")
-        arr = np.array(rows, dtype=np.float64)  # all plain numbers now (e.g. huge ints)
+        try:
+            arr = np.array(rows, dtype=np.float64)  # all plain numbers now (e.g. huge ints)
+        except OverflowError:
+            for row, j in zip(rows, ann_index):
+                for pos, v in enumerate(row):
+                    if isinstance(v, int) and abs(v) > 1e300:
+                        raise _keypoint_error(path, j, pos, v, "is too large for a coordinate") from None
+            raise
     arr = arr.astype(np.float64, copy=False)
     bad = ~np.isfinite(arr)
     if bad.any():

@@ -10,7 +10,7 @@ from torch import nn
 
 
 def last_observed(obs: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-    """Per joint, the most recent observed position (the last frame's value where never observed)."""
+    """Per joint, the most recent observed position (frame 0's value where the joint is never observed)."""
     t = obs.shape[1]
     idx = torch.arange(t, device=obs.device).view(1, t, 1).expand_as(mask)
     last = torch.where(mask, idx, torch.zeros_like(idx)).amax(dim=1)                  # (N, J)
@@ -42,3 +42,9 @@ class ConstantVelocity(nn.Module):
         vel = ((recent[:, 1:] - recent[:, :-1]) * ok).sum(1) / ok.sum(1).clamp(min=1.0)   # (N, J, C)
         steps = torch.arange(1, self.pred_frames + 1, device=obs.device, dtype=obs.dtype).view(1, -1, 1, 1)
         return last_observed(obs, mask)[:, None] + steps * vel[:, None]
+
+
+def fill_unobserved(obs: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """Unobserved joints take their latest observed position, so that nothing downstream (the
+    emotion network's per-sample min-max, an embedding) sees arbitrary fill values."""
+    return torch.where(mask.unsqueeze(-1), obs, last_observed(obs, mask).unsqueeze(1))

@@ -33,6 +33,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from ewarenet.models.baselines import last_observed
+
 
 @dataclass
 class ForecasterConfig:
@@ -197,7 +199,7 @@ class EmotionForecaster(nn.Module):
         """``future`` (the true future, same coordinates) enables teacher forcing when training an
         autoregressive model; it is ignored otherwise."""
         n = obs.shape[0]
-        last = obs[:, -1].reshape(n, 1, -1)                       # (N, 1, J*C)
+        last = last_observed(obs, mask).reshape(n, 1, -1)         # (N, 1, J*C): each joint's latest sighting
         memory = self.encode(obs, mask, emotion)
         if not self.autoregressive:
             queries = self.embed_pose(last) + self.pos_pred.unsqueeze(0)
@@ -241,7 +243,7 @@ class EmotionForecaster(nn.Module):
         """The Trajectory Transformer's way, for the benchmark only: re-run the encoder and the whole
         decoder prefix at every step (no cache). Same result as ``forward`` in eval mode."""
         n = obs.shape[0]
-        last = obs[:, -1].reshape(n, 1, -1)
+        last = last_observed(obs, mask).reshape(n, 1, -1)
         inputs = last
         offsets = last
         for k in range(self.pred_frames):

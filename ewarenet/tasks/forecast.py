@@ -21,7 +21,7 @@ import torch
 from torchmetrics import Metric
 
 from ewarenet.metrics import per_step_errors
-from ewarenet.models.baselines import ConstantVelocity, ZeroVelocity
+from ewarenet.models.baselines import ConstantVelocity, ZeroVelocity, fill_unobserved
 from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig
 from ewarenet.skeleton import NUM_EMOTIONS, NUM_JOINTS
 from ewarenet.tasks.optim import build_optimizer
@@ -60,10 +60,12 @@ class ForecastErrors(Metric):
             getattr(self, name).add_(v.double())
 
     def compute(self) -> dict:
-        return {"mpjpe_step": self.l2 / self.n.clamp(min=1), "mse_step": self.sq / self.n.clamp(min=1),
-                "mpjpe": self.l2.sum() / self.n.sum().clamp(min=1), "mse": self.sq.sum() / self.n.sum().clamp(min=1),
-                "ade": self.root.sum() / self.n_root.sum().clamp(min=1),
-                "fde": self.root[-1] / self.n_root[-1].clamp(min=1)}
+        def ratio(a, b):        # NaN, not a perfect-looking 0, where nothing was observed
+            return torch.where(b > 0, a / b.clamp(min=1), torch.full_like(a, float("nan")))
+
+        return {"mpjpe_step": ratio(self.l2, self.n), "mse_step": ratio(self.sq, self.n),
+                "mpjpe": ratio(self.l2.sum(), self.n.sum()), "mse": ratio(self.sq.sum(), self.n.sum()),
+                "ade": ratio(self.root.sum(), self.n_root.sum()), "fde": ratio(self.root[-1], self.n_root[-1])}
 
 
 class ForecastTask(L.LightningModule):
@@ -117,7 +119,8 @@ class ForecastTask(L.LightningModule):
                 raise FileNotFoundError(f"emotion_source=ecn: no exported emotion network at {path}")
             self._ecn.append(torch.jit.load(str(path), map_location="cpu").eval())
         with torch.no_grad():
-            probs, _ = self._ecn[0](batch["obs"].float().cpu())
+            gaits = fill_unobserved(batch["obs"].float(), batch["obs_mask"]).cpu()
+            probs, _ = self._ecn[0](gaits)
         return probs.to(batch["obs"].device)
 
     # --- model in normalised coordinates --------------------------------------------------------
