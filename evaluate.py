@@ -179,10 +179,10 @@ def to_markdown(table: pd.DataFrame) -> str:
         else:
             lines += _section(t.sort_values("mpjpe_mean"), FORECAST_METRICS,
                               lambda m: 1e6 if m.startswith("mse") else 1e3, ".1f")
-            lines += ["", "For 3D data in metres: errors in millimetres, mse in mm^2 (for 2D pixel data: "
-                      "milli-pixels and milli-pixels^2 x 1000). mpjpe@k = mean per-joint l2 error at future frame "
-                      "k, the paper's 'MSE'; mpjpe = over all future frames; mse = mean squared l2 error; ade / "
-                      "fde = root trajectory. Free-running decoding."]
+            lines += ["", "Errors x 1000 and mse x 10^6 in the data's units: millimetres and mm^2 for 3D data in "
+                      "metres (thousandths of a pixel for 2D data). mpjpe@k = mean per-joint l2 error at future "
+                      "frame k, the paper's 'MSE'; mpjpe = over all future frames; mse = mean squared l2 error; "
+                      "ade / fde = root trajectory. Free-running decoding."]
         lines.append("")
     lines.append("Mean ± sample std over seeds (0 with one seed); bold = best mean per column. Each checkpoint "
                  "was chosen on validation only.")
