@@ -98,6 +98,8 @@ def test_interrupted_run_resumes_from_last_checkpoint(train_cfg):
     assert second["started_at_epoch"] == 1 and second["epochs_trained"] == 3      # continued, not restarted
     state = torch.load(last, map_location="cpu", weights_only=False)
     assert state["global_step"] == 3 * steps_per_epoch
+    # the cosine schedule was stretched to the resumed run's 3 epochs, not kept at the first run's 1
+    assert state["lr_schedulers"][0]["T_max"] == 3
 
 
 def test_resume_without_checkpoint_is_a_clear_error(train_cfg):

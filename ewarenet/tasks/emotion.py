@@ -10,7 +10,7 @@ from torchmetrics.classification import MulticlassAccuracy, MulticlassConfusionM
 from ewarenet.embedding import NUM_VIEW_GROUPS
 from ewarenet.models.ecn import ECNConfig, EmotionNet, split_probabilities
 from ewarenet.skeleton import EMOTIONS, NUM_EMOTIONS
-from ewarenet.tasks.optim import build_optimizer
+from ewarenet.tasks.optim import build_optimizer, sync_cosine_horizon
 
 
 def _metrics() -> MetricCollection:
@@ -94,6 +94,9 @@ class EmotionTask(L.LightningModule):
 
     def on_test_epoch_end(self):
         self._eval_epoch_end("test")
+
+    def on_train_start(self):
+        sync_cosine_horizon(self.trainer)
 
     def configure_optimizers(self):
         return build_optimizer(self.parameters(), self.hparams.optim, self.hparams.scheduler)

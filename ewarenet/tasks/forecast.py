@@ -24,7 +24,7 @@ from ewarenet.metrics import per_step_errors
 from ewarenet.models.baselines import ConstantVelocity, ZeroVelocity, fill_unobserved
 from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig
 from ewarenet.skeleton import NUM_EMOTIONS, NUM_JOINTS
-from ewarenet.tasks.optim import build_optimizer
+from ewarenet.tasks.optim import build_optimizer, sync_cosine_horizon
 
 EMOTION_SOURCES = ("labels", "ecn", "none")
 
@@ -199,6 +199,9 @@ class ForecastTask(L.LightningModule):
 
         plt.close(fig)
         self._picture_batch = None
+
+    def on_train_start(self):
+        sync_cosine_horizon(self.trainer)
 
     def configure_optimizers(self):
         if not self.trainable:

@@ -29,3 +29,12 @@ def build_optimizer(params, optim: dict, scheduler: dict | None):
     else:
         raise ValueError(f"unknown scheduler {kind!r} (none, step, cosine)")
     return {"optimizer": opt, "lr_scheduler": {"scheduler": s, "interval": "epoch"}}
+
+
+def sync_cosine_horizon(trainer) -> None:
+    """A resumed run restores its scheduler, T_max included: when ``max_epochs`` was raised for the
+    resumed run, stretch the cosine to the new horizon instead of letting the rate climb again."""
+    for cfg in getattr(trainer, "lr_scheduler_configs", []):
+        sched = cfg.scheduler
+        if isinstance(sched, torch.optim.lr_scheduler.CosineAnnealingLR) and trainer.max_epochs:
+            sched.T_max = max(int(trainer.max_epochs), sched.last_epoch + 1)
