@@ -5,6 +5,8 @@ All share the forecasters' interface: observed gaits ``(N, T_obs, J, C)``, their
 """
 from __future__ import annotations
 
+from typing import Optional
+
 import torch
 from torch import nn
 
@@ -44,7 +46,9 @@ class ConstantVelocity(nn.Module):
         return last_observed(obs, mask)[:, None] + steps * vel[:, None]
 
 
-def fill_unobserved(obs: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-    """Unobserved joints take their latest observed position, so that nothing downstream (the
-    emotion network's per-sample min-max, an embedding) sees arbitrary fill values."""
-    return torch.where(mask.unsqueeze(-1), obs, last_observed(obs, mask).unsqueeze(1))
+def fill_unobserved(obs: torch.Tensor, mask: torch.Tensor, last: Optional[torch.Tensor] = None) -> torch.Tensor:
+    """Unobserved joints take their latest observed position (``last``, computed when not given),
+    so nothing downstream (an embedding, the emotion network's per-sample min-max) sees fill values."""
+    if last is None:
+        last = last_observed(obs, mask)
+    return torch.where(mask.unsqueeze(-1), obs, last.unsqueeze(1))

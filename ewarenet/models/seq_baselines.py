@@ -23,7 +23,7 @@ from typing import List
 import torch
 from torch import nn
 
-from ewarenet.models.baselines import last_observed
+from ewarenet.models.baselines import fill_unobserved, last_observed
 
 
 def dct_matrix(n: int) -> torch.Tensor:
@@ -38,11 +38,6 @@ def dct_matrix(n: int) -> torch.Tensor:
 
 def num_parameters(module: nn.Module, trainable_only: bool = True) -> int:
     return sum(p.numel() for p in module.parameters() if p.requires_grad or not trainable_only)
-
-
-def fill_unobserved(obs: torch.Tensor, mask: torch.Tensor, last: torch.Tensor) -> torch.Tensor:
-    """Unobserved slots -> the joint's most recent observed position ``last`` (N, J, C)."""
-    return torch.where(mask.unsqueeze(-1), obs, last.unsqueeze(1))
 
 
 def _check_sizes(joints: int, channels: int, obs_frames: int, pred_frames: int):

@@ -23,6 +23,7 @@ from torchmetrics import Metric
 from ewarenet.metrics import per_step_errors
 from ewarenet.models.baselines import ConstantVelocity, ZeroVelocity, fill_unobserved
 from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig
+from ewarenet.models.seq_baselines import DCTMLP, DCTMLPConfig, GRUSeq2Seq, GRUSeq2SeqConfig
 from ewarenet.skeleton import NUM_EMOTIONS, NUM_JOINTS
 from ewarenet.tasks.optim import build_optimizer, sync_cosine_horizon
 
@@ -40,9 +41,7 @@ def build_model(spec: dict, obs_frames: int, pred_frames: int, channels: int) ->
         return EmotionForecaster(ForecasterConfig(obs_frames=obs_frames, pred_frames=pred_frames, channels=channels,
                                                   joints=NUM_JOINTS, **spec))
     if name in ("gru", "dct_mlp"):
-        from ewarenet.models import seq_baselines as sb
-
-        cls, cfg_cls = (sb.GRUSeq2Seq, sb.GRUSeq2SeqConfig) if name == "gru" else (sb.DCTMLP, sb.DCTMLPConfig)
+        cls, cfg_cls = (GRUSeq2Seq, GRUSeq2SeqConfig) if name == "gru" else (DCTMLP, DCTMLPConfig)
         return cls(cfg_cls(obs_frames=obs_frames, pred_frames=pred_frames, channels=channels, joints=NUM_JOINTS, **spec))
     raise ValueError(f"unknown forecasting model {name!r} (zero_velocity, constant_velocity, transformer, gru, dct_mlp)")
 
