@@ -70,6 +70,8 @@ def train(cfg: DictConfig) -> dict:
     if rank0:
         (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
 
+    if cfg.model.get("ecn_path"):    # absolute, so evaluate.py finds it from any working directory
+        cfg.model.ecn_path = str(Path(cfg.model.ecn_path).resolve())
     datamodule = hydra.utils.instantiate(cfg.data)
     task = hydra.utils.instantiate(cfg.model)
     _check_pairing(datamodule, task, cfg)
@@ -92,7 +94,8 @@ def train(cfg: DictConfig) -> dict:
                                       default_root_dir=str(run_dir))
     # a pipeline interrupted during stage 1 has no main checkpoint yet: its main stage starts fresh
     interrupted_in_stage_1 = emotion_stage is not None and not (run_dir / "checkpoints" / "last.ckpt").is_file()
-    resume_from = None if interrupted_in_stage_1 else resume_checkpoint(cfg.resume, run_dir)
+    resume_from = None if interrupted_in_stage_1 and cfg.resume in (True, "true", "True") \
+        else resume_checkpoint(cfg.resume, run_dir)
     start = _StartEpoch()
     trainer.callbacks.append(start)
     trainer.fit(task, datamodule=datamodule, ckpt_path=resume_from)
@@ -161,7 +164,11 @@ def _export_forecaster(best_path: str, run_dir: Path, datamodule, metrics: dict)
     ecn_path = best.hparams.ecn_path
     emotion_net = None
     out = run_dir / "export"
-    if ecn_path and Path(ecn_path).is_file():
+    # the gate was trained on the ECN's output (ecn), or on labels that the ECN stands in for once
+    # deployed (labels + an ecn_path); with neither, intent.pt reports uniform emotion (its manifest says so)
+    use_ecn = best.hparams.emotion_source == "ecn" or (
+        best.hparams.emotion_source == "labels" and ecn_path and Path(ecn_path).is_file())
+    if use_ecn:
         emotion_net, ecn_manifest = load_artifact(ecn_path)
         if ecn_manifest.get("C", 3) != datamodule.channels:
             raise ValueError(f"{ecn_path} takes C = {ecn_manifest.get('C', 3)} coordinates, the forecasting data "

@@ -139,19 +139,23 @@ class IntentArtifact(nn.Module):
             raise RuntimeError("observed joints contain NaN or inf; mark unobserved joints False in the mask")
         if not bool(m.any(2).any(1).all()):
             raise RuntimeError("a pedestrian has no observed joint in any frame")
+        if self.coords != "global" and not bool(m[:, :, 0].any(1).all()):
+            raise RuntimeError("a pedestrian's root (joint 0) is unobserved in every frame; the forecaster's "
+                               "coordinates are relative to it")
         return m
 
     def predict(self, gaits: torch.Tensor, m: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
         g = torch.where(m.unsqueeze(-1), gaits, torch.zeros_like(gaits)).float()
         origin = torch.zeros_like(g[:, :1, :1])
+        last_root = last_observed(g[:, :, :1], m[:, :, :1]).unsqueeze(1)        # (N, 1, 1, C)
         if self.coords == "last_frame":      # the root where it was last seen, as the training windows
-            origin = last_observed(g[:, :, :1], m[:, :, :1]).unsqueeze(1)
-        elif self.coords == "root_relative":
-            origin = g[:, :, :1]
+            origin = last_root
+        elif self.coords == "root_relative":  # per frame where seen, else where last seen (as training)
+            origin = torch.where(m[:, :, :1].unsqueeze(-1), g[:, :, :1], last_root)
         x = (g - origin - self.norm_mean) / self.norm_std
         y = self.forecaster(x, m, emotion) * self.norm_std + self.norm_mean
         if self.coords == "root_relative":   # pose only: placed at the last observed root
-            return y + last_observed(g[:, :, :1], m[:, :, :1]).unsqueeze(1)
+            return y + last_root
         return y + origin
 
     def forward(self, gaits: torch.Tensor, mask: Optional[torch.Tensor] = None

@@ -28,6 +28,9 @@ def test_baselines_use_the_last_observed_frame_of_each_joint():
     last = last_observed(g, mask)
     torch.testing.assert_close(last[:, 3], g[:, 7, 3])
     torch.testing.assert_close(last[:, 2], g[:, 9, 2])
+    never = mask.clone()
+    never[:, :, 6] = False                      # joint 6 never observed: it takes the root's last sighting
+    torch.testing.assert_close(last_observed(g, never)[:, 6], g[:, 9, 0])
     assert torch.jit.script(ConstantVelocity(4))(g, mask, torch.zeros(3, 4)).shape == (3, 4, 16, 3)
 
 

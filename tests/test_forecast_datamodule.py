@@ -91,6 +91,12 @@ def test_coords_modes():
     assert np.allclose(transform(w, "global", 10), w)
     assert np.allclose(transform(w, "last_frame", 10)[9, 0], 0)
     assert np.allclose(transform(w, "root_relative", 10)[:, 0], 0)
+    m = np.ones((15, 16), bool)
+    m[8:10, 0] = False                          # root hidden in the last two observed frames
+    np.testing.assert_allclose(transform(w, "last_frame", 10, m), w - w[7, 0])
+    rr = transform(w, "root_relative", 10, m)
+    np.testing.assert_allclose(rr[8], w[8] - w[7, 0])    # hidden root: where it was last seen
+    np.testing.assert_allclose(rr[3], w[3] - w[3, 0])
 
 
 def test_ntu_style_cross_subject_split():

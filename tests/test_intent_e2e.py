@@ -35,9 +35,17 @@ try:
 except Exception as ex:
     out["errors"].append(str(ex).strip().splitlines()[-1])
 m = torch.ones(x.shape[:3], dtype=torch.bool); m[0, 3, 2] = False
-y_nan = intent(x, m)[2]
-x0 = x.clone(); x0[0, 3, 2] = 123.0                    # whatever sits in a masked joint is ignored
-out["masked_ok"] = bool(torch.isfinite(y_nan).all()) and bool(torch.equal(y_nan, intent(x0, m)[2]))
+m[0, :, 5] = False                                     # joint 5 never observed at all
+x[0, :, 5] = float("nan")
+y_nan = intent(x, m)
+x0 = x.clone(); x0[0, 3, 2] = 123.0; x0[0, :, 5] = -40.0   # whatever sits in masked joints is ignored
+y0 = intent(x0, m)
+out["masked_ok"] = bool(torch.isfinite(y_nan[2]).all()) and all(bool(torch.equal(a, b)) for a, b in zip(y_nan, y0))
+mr = torch.ones(x.shape[:3], dtype=torch.bool); mr[0, :, 0] = False
+try:
+    intent(x0, mr)
+except Exception as ex:
+    out["errors"].append(str(ex).strip().splitlines()[-1])
 print(json.dumps(out))
 """
 
@@ -78,6 +86,7 @@ def test_intent_pipeline_roundtrip(train_cfg, tmp_path):
     assert max(out["diffs"]) < 1e-4
     assert "exactly T_obs = 30" in out["errors"][0] and "(N, T_obs, 16, 3)" in out["errors"][1]
     assert "NaN" in out["errors"][2] and out["masked_ok"] is True
+    assert "root (joint 0) is unobserved" in out["errors"][3]
 
 
 def test_2d_pipeline_with_projected_emotion_network(train_cfg, tmp_path):
@@ -98,7 +107,7 @@ def test_2d_pipeline_with_projected_emotion_network(train_cfg, tmp_path):
                      f"data.source.root={tmp_path / 'gaits2d.npz'}",
                      "data.channels=2", "data.obs_frames=30", "data.pred_frames=20", "data.stride=20",
                      "data@ecn.data=synthetic_2d"], name="run2d")
-    metrics = train(cfg)
+    train(cfg)
     export = Path(cfg.paths.output_dir) / "export"
     index = json.loads((export / "manifest.json").read_text())
     assert index["ecn.pt"]["C"] == 2 and index["intent.pt"]["C"] == 2

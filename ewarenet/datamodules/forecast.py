@@ -95,7 +95,10 @@ def transform(window: np.ndarray, coords: str, obs_frames: int, mask: np.ndarray
         return window.astype(np.float32, copy=True)
     if coords == "last_frame":
         return (window - last_observed_root(window, mask, obs_frames)).astype(np.float32)
-    return (window - window[:, :1]).astype(np.float32)        # root_relative
+    root = window[:, :1]                                        # root_relative: per frame, where seen,
+    if mask is not None and not mask[:, 0].all():               # else where last seen while observing
+        root = np.where(mask[:, :1, None], root, last_observed_root(window, mask, obs_frames))
+    return (window - root).astype(np.float32)
 
 
 def window_starts(length: int, span: int, stride: int) -> np.ndarray:

@@ -12,11 +12,14 @@ from torch import nn
 
 
 def last_observed(obs: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-    """Per joint, the most recent observed position (frame 0's value where the joint is never observed)."""
+    """Per joint, the most recent observed position ``(N, J, C)``. A joint never observed in the
+    window takes the root's (so fill values never matter, as long as the root is seen once)."""
     t = obs.shape[1]
     idx = torch.arange(t, device=obs.device).view(1, t, 1).expand_as(mask)
     last = torch.where(mask, idx, torch.zeros_like(idx)).amax(dim=1)                  # (N, J)
-    return torch.gather(obs, 1, last[:, None, :, None].expand(-1, 1, -1, obs.shape[-1])).squeeze(1)
+    pos = torch.gather(obs, 1, last[:, None, :, None].expand(-1, 1, -1, obs.shape[-1])).squeeze(1)
+    seen = mask.any(dim=1).unsqueeze(-1)                                               # (N, J, 1)
+    return torch.where(seen, pos, pos[:, :1])
 
 
 class ZeroVelocity(nn.Module):

@@ -21,7 +21,7 @@ import torch
 from torchmetrics import Metric
 
 from ewarenet.metrics import per_step_errors
-from ewarenet.models.baselines import ConstantVelocity, ZeroVelocity, fill_unobserved
+from ewarenet.models.baselines import ConstantVelocity, ZeroVelocity, fill_unobserved, last_observed
 from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig
 from ewarenet.models.seq_baselines import DCTMLP, DCTMLPConfig, GRUSeq2Seq, GRUSeq2SeqConfig
 from ewarenet.skeleton import NUM_EMOTIONS, NUM_JOINTS
@@ -136,7 +136,10 @@ class ForecastTask(L.LightningModule):
         obs_n, fut_n = self.normalise(batch["obs"]), self.normalise(batch["future"])
         e = self.emotion(batch)
         if isinstance(self.model, EmotionForecaster):
-            pred = self.model(obs_n, batch["obs_mask"], e, fut_n)      # teacher forcing when autoregressive
+            # teacher forcing (autoregressive decoding) must not feed fill values of unobserved future joints
+            anchor = last_observed(obs_n, batch["obs_mask"]).unsqueeze(1)
+            teacher = torch.where(batch["future_mask"].unsqueeze(-1), fut_n, anchor)
+            pred = self.model(obs_n, batch["obs_mask"], e, teacher)
         else:
             pred = self.model(obs_n, batch["obs_mask"], e)
         m = batch["future_mask"].unsqueeze(-1).float()
