@@ -139,15 +139,19 @@ def _train_emotion_stage(cfg: DictConfig, run_dir: Path) -> dict:
     """Stage 1: train the emotion network the forecaster's gate will read, into ``<run>/ecn/``.
     Done once: a resumed pipeline whose stage 1 finished reuses it."""
     stage_dir = run_dir / "ecn"
-    if (stage_dir / "metrics.json").is_file() and (stage_dir / "export" / "ecn.pt").is_file():
-        log.info("emotion stage already trained: %s", stage_dir)
-        return json.loads((stage_dir / "metrics.json").read_text())
     stage = OmegaConf.create(OmegaConf.to_container(cfg, resolve=False))
     stage.data, stage.model = cfg.ecn.data, cfg.ecn.model
     stage.trainer.max_epochs = cfg.ecn.max_epochs
     stage.paths.output_dir = str(stage_dir)
     stage.choices = cfg.ecn.choices
     stage.checkpoint = {"monitor": None, "mode": None}     # the emotion task's own
+    if (stage_dir / "metrics.json").is_file() and (stage_dir / "export" / "ecn.pt").is_file():
+        done = json.loads((stage_dir / "metrics.json").read_text())
+        if done.get("config_hash") != config_hash(stage):
+            raise ValueError(f"{stage_dir} holds an emotion network trained with another config; "
+                             "start the run in a new directory")
+        log.info("emotion stage already trained: %s", stage_dir)
+        return done
     stage.resume = bool(cfg.resume) and (stage_dir / "checkpoints" / "last.ckpt").is_file()
     stage.export = True
     log.info("training the emotion network first (%s)", stage_dir)

@@ -115,3 +115,16 @@ def test_2d_pipeline_with_projected_emotion_network(train_cfg, tmp_path):
     e, v, y = intent(torch.randn(3, 30, 16, 2) * 50)
     assert y.shape == (3, 20, 16, 2) and torch.allclose(e.sum(1), torch.ones(3))
     assert index["intent.pt"]["outputs"][0]["note"] is None        # a real emotion network, not uniform
+
+
+def test_pipeline_resume_reuses_stage_1_and_refuses_a_changed_one(train_cfg):
+    from train import train
+
+    first = train(train_cfg(["experiment=smoke_intent", "trainer.max_epochs=1"], name="r"))
+    assert first["started_at_epoch"] == 0
+    second = train(train_cfg(["experiment=smoke_intent", "trainer.max_epochs=2", "resume=true"], name="r"))
+    assert second["started_at_epoch"] == 1 and second["epochs_trained"] == 2
+    assert second["emotion_stage"]["best_checkpoint"] == first["emotion_stage"]["best_checkpoint"]
+    with pytest.raises(ValueError, match="another config"):
+        train(train_cfg(["experiment=smoke_intent", "trainer.max_epochs=3", "resume=true", "ecn.max_epochs=2"],
+                        name="r"))
