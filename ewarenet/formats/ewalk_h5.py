@@ -301,6 +301,13 @@ def _read_pair(fpath: Path, lpath: Path | None, *, lmap: dict[int, int] | None,
     return ReadResult(records, skipped)
 
 
+def _labelling(labels_from_keys: bool, label_map, key_emotions):
+    """(label map, key-word lookup): one of the two, depending on where the labels come from."""
+    if labels_from_keys:
+        return None, _key_lookup(key_emotions)
+    return resolve_label_map(label_map), None
+
+
 def read_ewalk_h5(features: str | Path, labels: str | Path | None = None, *,
                   label_map: Mapping[int, int] | Sequence[str] | None = None,
                   labels_from_keys: bool = False, key_emotions: Mapping[str, str] | None = None,
@@ -318,10 +325,7 @@ def read_ewalk_h5(features: str | Path, labels: str | Path | None = None, *,
       ``skipped``, the others are kept). File-level problems raise DataError in both modes.
     """
     fps = _check_args(on_error, fps)
-    if labels_from_keys:
-        lmap, lookup = None, _key_lookup(key_emotions)
-    else:
-        lmap, lookup = resolve_label_map(label_map), None
+    lmap, lookup = _labelling(labels_from_keys, label_map, key_emotions)
     fpath = Path(features)
     result = _read_pair(fpath, None if labels is None else Path(labels), lmap=lmap, lookup=lookup,
                         on_error=on_error, fps=fps)
@@ -373,10 +377,7 @@ def read_ewalk_dir(root: str | Path, *, files: Sequence[str] | None = None,
     ``meta["h5_key"]`` keep the raw key, ``subject`` follows the (unique) key.
     """
     fps = _check_args(on_error, fps)
-    if labels_from_keys:
-        lmap, lookup = None, _key_lookup(key_emotions)
-    else:
-        lmap, lookup = resolve_label_map(label_map), None
+    lmap, lookup = _labelling(labels_from_keys, label_map, key_emotions)
     rootp = Path(root)
     pairs = find_ewalk_pairs(rootp)
     if not pairs:
