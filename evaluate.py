@@ -31,7 +31,8 @@ EMOTION_METRICS = {
     "emotion_recall_neutral": True,
 }
 FORECAST_HORIZONS = (5, 10, 15, 30)
-FORECAST_METRICS = {**{f"mpjpe@{h}": False for h in FORECAST_HORIZONS}, "mpjpe": False, "mse": False,
+FORECAST_METRICS = {**{f"mpjpe@{h}": False for h in FORECAST_HORIZONS}, "mpjpe": False,
+                    **{f"rr_mpjpe@{h}": False for h in (10, 30)}, "rr_mpjpe": False, "mse": False,
                     "ade": False, "fde": False}
 METRICS = {**EMOTION_METRICS, **FORECAST_METRICS}
 
@@ -121,9 +122,9 @@ def forecast_errors(task, loader) -> tuple[dict, list[float]]:
             errs.update(task(batch["obs"], batch["obs_mask"], task.emotion(batch)), batch["future"],
                         batch["future_mask"])
     e = errs.compute()
-    res = {f"test/{k}": float(e[k]) for k in ("mpjpe", "mse", "ade", "fde")}
-    res.update({f"test/mpjpe@{h}": float(e["mpjpe_step"][h - 1]) for h in FORECAST_HORIZONS
-                if h <= task.hparams.pred_frames})
+    res = {f"test/{k}": float(e[k]) for k in ("mpjpe", "rr_mpjpe", "mse", "ade", "fde")}
+    res.update({f"test/{k}@{h}": float(e[f"{k}_step"][h - 1]) for h in FORECAST_HORIZONS
+                for k in ("mpjpe", "rr_mpjpe") if h <= task.hparams.pred_frames})
     return res, [float(v) for v in e["mpjpe_step"]]
 
 
@@ -181,7 +182,10 @@ def to_markdown(table: pd.DataFrame) -> str:
                               lambda m: 1e6 if m.startswith("mse") else 1e3, ".1f")
             lines += ["", "Errors x 1000 and mse x 10^6 in the data's units: millimetres and mm^2 for 3D data in "
                       "metres (thousandths of a pixel for 2D data). mpjpe@k = mean per-joint l2 error at future "
-                      "frame k, the paper's 'MSE'; mpjpe = over all future frames; mse = mean squared l2 error; "
+                      "frame k, the paper's 'MSE', in the global frame (trajectory error included); "
+                      "mpjpe = over all future frames; rr_mpjpe = root-relative mpjpe (each pose's root "
+                      "subtracted, 15 non-root joints, as the Human3.6M literature reports pose error); "
+                      "mse = squared l2 error per joint (C times the per-coordinate MSE); "
                       "ade / fde = root trajectory. Free-running decoding."]
         lines.append("")
     lines.append("Mean ± sample std over seeds (0 with one seed); bold = best mean per column. Each checkpoint "

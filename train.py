@@ -196,7 +196,7 @@ def _check_pairing(datamodule, task, cfg) -> None:
         raise ValueError(
             f"data={cfg.choices.data} provides {kind} data but model={cfg.choices.model} needs {wants} data. "
             "Emotion models (ecn_cpu, ecn_paper) train on labelled gaits (data=synthetic|ewalk|elmd|step_cvae); "
-            "forecasting models (zero_velocity, constant_velocity) run on windows "
+            "forecasting models (zero_velocity, constant_velocity, root_velocity, gru, dct_mlp, transformer) run on windows "
             "(data=synthetic_walks|ntu|posetrack|npz)")
 
 

@@ -9,7 +9,7 @@ DATASETS=${DATASETS:-synthetic_walks}
 SEEDS=${SEEDS:-0,1,2}
 OUT=${OUT:-outputs/table}
 EXTRA=${EXTRA:-}
-METHODS=zero_velocity,constant_velocity,gru,dct_mlp,transformer_nogate,transformer
+METHODS=zero_velocity,constant_velocity,root_velocity,gru,dct_mlp,transformer_nogate,transformer
 
 # one emotion network for every gated forecaster, trained on the synthetic emotional walkers:
 # 3D for 3D data, on image-plane projections for 2D data (PoseTrack)

@@ -9,8 +9,8 @@ back in the data's units (metres or pixels). Validation and test always decode f
 Emotion for the gate (``emotion_source``): ``labels`` (the dataset's own, one-hot; unlabelled
 windows get a uniform vector), ``ecn`` (the exported emotion network ``ecn.pt`` run on the
 observed window, how NTU and PoseTrack get emotion), or ``none`` (uniform).
-Metrics (``ewarenet.metrics``): mpjpe (the paper's 'MSE') and mse, averaged and per horizon in
-``horizons`` (frames), and root ADE / FDE.
+Metrics (``ewarenet.metrics``): mpjpe (the paper's 'MSE'), root-relative rr_mpjpe and mse (squared
+l2 per joint), averaged and per horizon in ``horizons`` (frames), and root ADE / FDE.
 """
 from __future__ import annotations
 
@@ -20,8 +20,8 @@ import lightning as L
 import torch
 from torchmetrics import Metric
 
-from ewarenet.metrics import per_step_errors
-from ewarenet.models.baselines import ConstantVelocity, ZeroVelocity, fill_unobserved, last_observed
+from ewarenet.metrics import ERROR_SUMS, per_step_errors
+from ewarenet.models.baselines import ConstantVelocity, RootVelocity, ZeroVelocity, fill_unobserved, last_observed
 from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig
 from ewarenet.models.seq_baselines import DCTMLP, DCTMLPConfig, GRUSeq2Seq, GRUSeq2SeqConfig
 from ewarenet.skeleton import NUM_EMOTIONS, NUM_JOINTS
@@ -37,13 +37,16 @@ def build_model(spec: dict, obs_frames: int, pred_frames: int, channels: int) ->
         return ZeroVelocity(pred_frames)
     if name == "constant_velocity":
         return ConstantVelocity(pred_frames, **spec)
+    if name == "root_velocity":
+        return RootVelocity(pred_frames)
     if name == "transformer":
         return EmotionForecaster(ForecasterConfig(obs_frames=obs_frames, pred_frames=pred_frames, channels=channels,
                                                   joints=NUM_JOINTS, **spec))
     if name in ("gru", "dct_mlp"):
         cls, cfg_cls = (GRUSeq2Seq, GRUSeq2SeqConfig) if name == "gru" else (DCTMLP, DCTMLPConfig)
         return cls(cfg_cls(obs_frames=obs_frames, pred_frames=pred_frames, channels=channels, joints=NUM_JOINTS, **spec))
-    raise ValueError(f"unknown forecasting model {name!r} (zero_velocity, constant_velocity, transformer, gru, dct_mlp)")
+    raise ValueError(f"unknown forecasting model {name!r} (zero_velocity, constant_velocity, root_velocity, "
+                     "transformer, gru, dct_mlp)")
 
 
 class ForecastErrors(Metric):
@@ -51,11 +54,11 @@ class ForecastErrors(Metric):
 
     def __init__(self, pred_frames: int):
         super().__init__()
-        for name in ("l2", "sq", "root", "n", "n_root"):
+        for name in ERROR_SUMS:
             self.add_state(name, default=torch.zeros(pred_frames, dtype=torch.float64), dist_reduce_fx="sum")
 
     def update(self, pred, true, mask):
-        for name, v in zip(("l2", "sq", "root", "n", "n_root"), per_step_errors(pred, true, mask)):
+        for name, v in zip(ERROR_SUMS, per_step_errors(pred, true, mask)):
             getattr(self, name).add_(v.double())
 
     def compute(self) -> dict:
@@ -63,7 +66,9 @@ class ForecastErrors(Metric):
             return torch.where(b > 0, a / b.clamp(min=1), torch.full_like(a, float("nan")))
 
         return {"mpjpe_step": ratio(self.l2, self.n), "mse_step": ratio(self.sq, self.n),
+                "rr_mpjpe_step": ratio(self.rr, self.n_rr),
                 "mpjpe": ratio(self.l2.sum(), self.n.sum()), "mse": ratio(self.sq.sum(), self.n.sum()),
+                "rr_mpjpe": ratio(self.rr.sum(), self.n_rr.sum()),
                 "ade": ratio(self.root.sum(), self.n_root.sum()), "fde": ratio(self.root[-1], self.n_root[-1])}
 
 
@@ -154,10 +159,10 @@ class ForecastTask(L.LightningModule):
     def _eval_epoch_end(self, split):
         e = self.errors[split].compute()
         self.errors[split].reset()
-        logs = {f"{split}/{k}": e[k].float() for k in ("mpjpe", "mse", "ade", "fde")}
+        logs = {f"{split}/{k}": e[k].float() for k in ("mpjpe", "rr_mpjpe", "mse", "ade", "fde")}
         for h in self.horizons:
-            logs[f"{split}/mpjpe@{h}"] = e["mpjpe_step"][h - 1].float()
-            logs[f"{split}/mse@{h}"] = e["mse_step"][h - 1].float()
+            for k in ("mpjpe", "rr_mpjpe", "mse"):
+                logs[f"{split}/{k}@{h}"] = e[f"{k}_step"][h - 1].float()
         self.log(f"{split}/mpjpe", logs.pop(f"{split}/mpjpe"), prog_bar=True, sync_dist=True)
         self.log_dict(logs, sync_dist=True)
 
