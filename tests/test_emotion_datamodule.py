@@ -91,3 +91,20 @@ def test_2d_projection_is_the_rotated_view_on_the_image_plane():
     np.testing.assert_allclose(b["gait"][..., 1], -a["gait"][..., 1])       # y down, as in images
     with pytest.raises(ValueError, match="projection"):
         EmotionDataModule(_source(), projection="3d")
+
+
+@pytest.mark.parametrize("overrides, block", [([], "ecn"), (["data=synthetic", "model=ecn_cpu"], None),
+                                              (["data=synthetic_2d", "model=ecn_cpu"], None)])
+def test_shipped_synthetic_configs_keep_each_walker_in_one_split(train_cfg, overrides, block):
+    import hydra
+
+    cfg = train_cfg(overrides)
+    dm = hydra.utils.instantiate(cfg.ecn.data if block else cfg.data)
+    dm.setup()
+    subject = {r.key: r.subject for r in dm.source().records}
+    where = {}
+    for split, keys in dm.split_keys.items():
+        for k in keys:
+            assert where.setdefault(subject[k], split) == split, f"walker {subject[k]} in {where[subject[k]]} and {split}"
+    assert len(where) == 500                      # 2,000 gaits, 4 per walker
+    assert dm.report["split_by"] == "subject"

@@ -19,6 +19,7 @@ from ewarenet.formats import (
     read_ewalk_h5,
     resolve_label_map,
 )
+from ewarenet.formats.actors import actor_from_key
 from ewarenet.records import DataError
 from ewarenet.skeleton import EMOTIONS
 
@@ -66,7 +67,7 @@ def test_shapes_dtype_and_fields(tmp_path):
     assert [r.gait.shape for r in res.records] == [(30, 16, 3), (26, 16, 3)]
     for r in res.records:
         assert r.gait.dtype == np.float32
-        assert r.fps == 25.0 and r.source == str(f) and r.subject == r.key == r.sequence
+        assert r.fps == 25.0 and r.source == str(f) and r.key == r.sequence and r.subject == actor_from_key(r.key)
         assert np.all(r.gait[:, 0] == 0)
     assert [r.emotion for r in res.records] == [ANGRY, SAD]
     assert res.skipped == []
@@ -231,7 +232,7 @@ def test_read_dir_files_and_key_collisions(tmp_path):
     assert "9_Sad" in keys  # unique keys stay as they are
     assert "features/001_Angry_positions.csv" in keys and "features_ELMD/001_Angry_positions.csv" in keys
     r = next(r for r in res.records if r.key == "features_ELMD/002_Sad_positions.csv")
-    assert r.sequence == "002_Sad_positions.csv" and r.subject == r.key
+    assert r.sequence == "002_Sad_positions.csv" and r.subject == "ewalk:002"   # the actor, not the prefixed key
     assert r.source == str(tmp_path / "features_ELMD.h5")
     only = read_ewalk_dir(tmp_path, files=["features_ELMD.h5"])
     assert [r.key for r in only.records] == list(GOOD)  # no clash within the selection, no prefix

@@ -13,8 +13,9 @@ source:
   on_error: raise       # raise | skip (skips are logged and counted in split.json)
   fps: 30.0
 gait_length: 75
-split: holdout
-split_by: key
+split: holdout          # holdout 80/10/10 | paper 90/10 tested on val | kfold (data.fold=0..4)
+split_by: subject       # the actor the key names (001_Angry, ale_walk_an_1_fin: 51 actors x 4 gaits in
+                        # EWalk; formats/actors.py); keys that name nobody are their own group
 seed: ${seed}
 view_angles: [30, 110, 200, 300]
 jitter_angles: true

@@ -14,7 +14,7 @@ source:
   min_frames: null
 gait_length: 75
 split: holdout          # 80/10/10 train/val/test; "paper" = 90/10 train/val, tested on val
-split_by: key           # key (one gait) | subject | sequence
+split_by: subject       # a walker's 4 gaits stay in one split (key: one gait, so test walkers also train)
 seed: ${seed}
 view_angles: [30, 110, 200, 300]   # ProxEmo's: one per view group
 jitter_angles: true     # training draws each view's angle uniformly inside its group

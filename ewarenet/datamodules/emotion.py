@@ -1,4 +1,9 @@
-"""Emotion data: labelled gaits -> split by gait (before any rotation) -> rotated view samples.
+"""Emotion data: labelled gaits -> split by subject (before any rotation) -> rotated view samples.
+
+``split_by="subject"`` (the default) keeps every gait of one walker in one split: the synthetic
+walkers' subject ids, the actor an EWalk / ELMD key names (``formats.actors.actor_from_key``; keys
+that name nobody are their own group). ``"key"`` splits gait by gait, so a test walker's other
+gaits may be in training.
 
 With ``projection="2d"`` each rotated view is projected onto the image plane (x, y down), which
 trains an emotion network for 2D gaits such as PoseTrack's on the 3D emotion data.
@@ -58,7 +63,7 @@ class EmotionDataModule(SplitDataModule):
     kind = "emotion"
 
     def __init__(self, source: Callable[[], ReadResult], *, name: str = "emotion", gait_length: int = 75,
-                 split: str | Mapping[str, float] = "holdout", split_by: str = "key", seed: int = 0,
+                 split: str | Mapping[str, float] = "holdout", split_by: str = "subject", seed: int = 0,
                  view_angles: Sequence[float] = PROXEMO_VIEW_ANGLES, jitter_angles: bool = True,
                  batch_size: int = 64, num_workers: int = 0, eval_batch_size: int | None = None,
                  projection: str | None = None, channels: int | None = None):

@@ -43,6 +43,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from .actors import actor_from_key
 from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, check_gait
 from ..skeleton import EMOTIONS, NUM_JOINTS
 
@@ -296,7 +297,7 @@ def _read_pair(fpath: Path, lpath: Path | None, *, lmap: dict[int, int] | None,
                     raise
                 skip(e.path, key, e.problem)
                 continue
-            records.append(GaitRecord(key=key, gait=gait, emotion=emotion, fps=fps, subject=key,
+            records.append(GaitRecord(key=key, gait=gait, emotion=emotion, fps=fps, subject=actor_from_key(key),
                                       sequence=key, source=str(fpath), meta=meta))
     return ReadResult(records, skipped)
 
@@ -374,7 +375,7 @@ def read_ewalk_dir(root: str | Path, *, files: Sequence[str] | None = None,
 
     Keys are the HDF5 keys; only a key that occurs in more than one file is prefixed with its
     file stem (``features_ELMD/12_01_positions.csv``) so keys stay unique; ``sequence`` and
-    ``meta["h5_key"]`` keep the raw key, ``subject`` follows the (unique) key.
+    ``meta["h5_key"]`` keep the raw key, ``subject`` is the actor it names (``actors.actor_from_key``).
     """
     fps = _check_args(on_error, fps)
     lmap, lookup = _labelling(labels_from_keys, label_map, key_emotions)
@@ -425,7 +426,6 @@ def read_ewalk_dir(root: str | Path, *, files: Sequence[str] | None = None,
         for r in res.records:
             if r.key in clash:
                 r.key = f"{fpath.stem}/{r.key}"
-                r.subject = r.key
             records.append(r)
         skipped.extend(res.skipped)
     result = ReadResult(records, skipped)

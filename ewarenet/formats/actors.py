@@ -1,0 +1,42 @@
+"""Who walked a gait, read off its EWalk / E-Gait / ELMD key: the group a leak-free split keeps together.
+
+Standard library only.
+"""
+from __future__ import annotations
+
+import re
+
+# (namespace, pattern whose group 1 names the performer). Namespaces keep performers of different
+# source databases apart: EWalk's actor 012 and CMU's subject 12 are different people.
+_ACTOR_PATTERNS: tuple[tuple[str, re.Pattern[str]], ...] = (
+    # EWalk's own recordings: one actor, one gait per emotion (001_Angry ... 021_Sad)
+    ("ewalk", re.compile(r"(\d{3})_(?:angry|happy|neutral|sad)_positions\.csv", re.I)),
+    # the acted-walk recordings: a three-letter actor, one gait per emotion (ale_walk_an_1_fin)
+    ("walk", re.compile(r"([a-z]{3})_walk_(?:an|ha|nu|sa)_\d+_fin_positions\.csv", re.I)),
+    # Human3.6M's subjects S1, S5-S9, S11 (S9_2)
+    ("h36m", re.compile(r"(S\d+)_\d+_positions\.csv")),
+    # CMU mocap <subject>_<two-digit trial> (12_01, 105_13)
+    ("cmu", re.compile(r"(\d+)_\d{2}_positions\.csv")),
+)
+
+
+def actor_from_key(key: str) -> str:
+    """The performer a gait's key names, as ``"<namespace>:<id>"``, or the key itself.
+
+    Rule (checked on EWalk's 342 keys, ``tests/test_actors.py``): a whole key of the form
+    ``NNN_<Emotion>_positions.csv`` names EWalk actor ``NNN`` (``ewalk:012``; 21 actors x 4 gaits)
+    and ``xxx_walk_<em>_<n>_fin_positions.csv`` names actor ``xxx`` (``walk:ale``; 30 x 4): the 204
+    keys of the 51 actors with 4 gaits each. Human3.6M's ``S<n>_<k>`` gives ``h36m:S<n>`` and
+    CMU's ``<subject>_<trial>`` gives ``cmu:<subject>`` (leading zeros dropped). Any other key
+    (``File14_positions.csv``, ``3_Scene_7_database_normed_positions.csv``, ``1_3_11_positions.csv``,
+    STEP's ``00003_Happy``) names nobody for sure and is its own group. A key with a folder prefix
+    (``features_ELMD/12_01_positions.csv``) is read by its last part, so one clip found in two files
+    is one group.
+    """
+    raw = str(key).rsplit("/", 1)[-1]
+    for namespace, pattern in _ACTOR_PATTERNS:
+        m = pattern.fullmatch(raw)
+        if m:
+            who = m.group(1)
+            return f"{namespace}:{int(who) if namespace == 'cmu' else who.lower()}"
+    return raw
