@@ -26,7 +26,7 @@ log = logging.getLogger("evaluate")
 
 # metric columns, in table order, and whether higher is better
 EMOTION_METRICS = {
-    "emotion_acc": True, "emotion_balanced_acc": True, "view_acc": True,
+    "emotion_acc": True, "emotion_balanced_acc": True, "view_acc": True, "view_acc_random": True,
     "emotion_recall_happy": True, "emotion_recall_sad": True, "emotion_recall_angry": True,
     "emotion_recall_neutral": True,
 }
@@ -95,7 +95,10 @@ def evaluate_run(run: Path, ckpt: Path | None, split: str, batch_size: int) -> d
     choices = cfg.get("choices", {}) or {}
     row = {"data": choices.get("data") or cfg.data.get("name"), "model": choices.get("model") or cfg.model._target_,
            "experiment": choices.get("experiment"), "seed": int(cfg.seed), "run": str(run), "checkpoint": str(ckpt),
-           "split": datamodule.test_split if split == "test" else "val"}
+           "split": datamodule.test_split if split == "test" else "val",
+           "fold": cfg.data.get("fold") if cfg.data.get("split") == "kfold" else None}
+    # checkpoints are chosen on validation: a trained model's figures on it are optimistic (split=paper)
+    row["selected_on_reported_split"] = ckpt is not None and row["split"] == "val"
     # the hash train.py computed before resolving ${seed}; the saved config has the seed baked in
     saved = json.loads((run / "metrics.json").read_text()) if (run / "metrics.json").is_file() else {}
     if "config_hash" not in saved:
@@ -137,6 +140,9 @@ def aggregate(rows: list[dict]) -> pd.DataFrame:
         r = dict(zip(keys, key))
         r["n"] = len(g)
         r["seeds"] = " ".join(str(s) for s in sorted(g["seed"]))
+        folds = sorted(int(f) for f in g["fold"].dropna())
+        r["folds"] = " ".join(map(str, folds)) if folds else None
+        r["selected_on_reported_split"] = bool(g["selected_on_reported_split"].any())
         for m in metrics:
             v = g[m].dropna().to_numpy(dtype=float)
             if len(v):
@@ -156,7 +162,8 @@ def _section(table: pd.DataFrame, metrics: dict, scale, fmt: str) -> list[str]:
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     best = {m: (table[f"{m}_mean"].max() if metrics[m] else table[f"{m}_mean"].min()) for m in cols}
     for _, r in table.iterrows():
-        cells = [str(r["model"]), str(r["experiment"]), str(r["split"])]
+        split = str(r["split"]) + (" †" if r["selected_on_reported_split"] else "")
+        cells = [str(r["model"]), str(r["experiment"]), split]
         for m in cols:
             if pd.isna(r.get(f"{m}_mean")):
                 cells.append("-")
@@ -164,7 +171,8 @@ def _section(table: pd.DataFrame, metrics: dict, scale, fmt: str) -> list[str]:
             k = scale(m) if callable(scale) else scale
             s = f"{k * r[f'{m}_mean']:{fmt}} ± {k * r[f'{m}_std']:{fmt}}"
             cells.append(f"**{s}**" if len(table) > 1 and np.isclose(r[f"{m}_mean"], best[m]) else s)
-        cells += [str(r["n"]), str(r["seeds"]), f"`{r['config_hash']}`"]
+        seeds = str(r["seeds"]) + (f"; folds {r['folds']}" if isinstance(r.get("folds"), str) else "")
+        cells += [str(r["n"]), seeds, f"`{r['config_hash']}`"]
         lines.append("| " + " | ".join(cells) + " |")
     return lines
 
@@ -184,8 +192,11 @@ def to_markdown(table: pd.DataFrame) -> str:
                       "frame k, the paper's 'MSE'; mpjpe = over all future frames; mse = mean squared l2 error; "
                       "ade / fde = root trajectory. Free-running decoding."]
         lines.append("")
-    lines.append("Mean ± sample std over seeds (0 with one seed); bold = best mean per column. Each checkpoint "
-                 "was chosen on validation only.")
+    lines.append("Mean ± sample std over seeds and k-fold folds (0 with one run); bold = best mean per column. "
+                 "Each checkpoint was chosen on validation only.")
+    if table["selected_on_reported_split"].any():
+        lines.append("† reported on validation, the split its checkpoint was selected on (split=paper, the "
+                     "published protocol, or evaluate split=val): optimistic, not comparable with test-split rows.")
     return "\n".join(lines) + "\n"
 
 

@@ -37,15 +37,20 @@ log = logging.getLogger("train")
 
 # keys that do not change what a run computes: excluded from the config hash
 _NOT_HASHED = ("seed", "paths", "resume", "test", "export", "choices", "hydra")
+# the k-fold test fold: like the seed, runs differing only in it are one row (mean +- std over folds)
+_NOT_HASHED_DATA = ("fold",)
 
 
 def config_hash(cfg: DictConfig) -> str:
-    """Identifies what a run computes, apart from its seed: runs differing only in seed share it."""
+    """Identifies what a run computes, apart from its seed and k-fold fold: runs differing only in
+    those share it."""
     c = OmegaConf.create(OmegaConf.to_container(cfg, resolve=False))
     c.seed = 0                      # everything interpolated from ${seed} drops out with it
     c = OmegaConf.to_container(c, resolve=True)
     for k in _NOT_HASHED:
         c.pop(k, None)
+    for k in _NOT_HASHED_DATA:
+        c.get("data", {}).pop(k, None)
     c.get("model", {}).pop("ecn_path", None)     # where stage 1 wrote its artifact, not what it is
     return hashlib.sha1(json.dumps(c, sort_keys=True, default=str).encode()).hexdigest()[:10]
 

@@ -108,3 +108,84 @@ def test_shipped_synthetic_configs_keep_each_walker_in_one_split(train_cfg, over
             assert where.setdefault(subject[k], split) == split, f"walker {subject[k]} in {where[subject[k]]} and {split}"
     assert len(where) == 500                      # 2,000 gaits, 4 per walker
     assert dm.report["split_by"] == "subject"
+
+
+# --- k-fold and the paper protocol ------------------------------------------------------------
+
+def test_kfold_folds_test_every_subject_once_and_are_recorded():
+    tested = []
+    for fold in range(5):
+        dm = EmotionDataModule(_source(n=120, subjects=4), split="kfold", fold=fold, seed=2)
+        dm.setup()
+        subj = {s: {int(k[1:]) // 4 for k in ks} for s, ks in dm.split_keys.items()}
+        assert not (subj["train"] & subj["test"]) and not (subj["train"] & subj["val"]) and not (subj["val"] & subj["test"])
+        assert dm.test_split == "test" and dm.report["fold"] == fold and dm.report["folds"] == 5
+        assert dm.report["selected_on_reported_split"] is False
+        tested += dm.split_keys["test"]
+    assert sorted(tested) == [f"g{i:03d}" for i in range(120)]
+    with pytest.raises(ValueError, match="only applies with split=kfold"):
+        EmotionDataModule(_source(), fold=1)
+    with pytest.raises(ValueError, match="fold must be in 0..4"):
+        EmotionDataModule(_source(), split="kfold", fold=5)
+
+
+def test_paper_protocol_is_labelled_selected_on_the_reported_split():
+    paper, holdout = EmotionDataModule(_source(), split="paper"), EmotionDataModule(_source())
+    paper.setup()
+    holdout.setup()
+    assert paper.report["selected_on_reported_split"] is True and "same" in paper.report["protocol_note"]
+    assert holdout.report["selected_on_reported_split"] is False
+
+
+# --- view groups at uniformly random headings ---------------------------------------------------
+
+def test_reported_split_carries_views_at_uniform_random_headings():
+    dm = EmotionDataModule(_source(n=400), seed=0, jitter_angles=False)
+    dm.setup()
+    ds = dm._data["test"]
+    assert dm._data["train"].random_angles is None and dm._data["val"].random_angles is None
+    angles = np.sort(ds.random_angles)
+    assert len(angles) == len(ds) >= 160 and angles.min() >= 0 and angles.max() < 360
+    # uniform on [0, 360): the empirical CDF stays close to the line (Kolmogorov-Smirnov, 1% level)
+    ecdf_gap = np.abs(np.arange(1, len(angles) + 1) / len(angles) - angles / 360).max()
+    assert ecdf_gap < 1.63 / np.sqrt(len(angles))
+    # unlike ProxEmo's four angles (>= 20 degrees from a group boundary), many lie near a boundary
+    near = np.minimum(angles % 90, 90 - angles % 90) < 20
+    fixed = np.asarray(dm.view_angles)
+    assert near.mean() > 0.3 and not (np.minimum(fixed % 90, 90 - fixed % 90) < 20).any()
+    for i in range(0, len(ds), 37):
+        it = ds[i]
+        assert it["angle_random"] == ds.random_angles[i] and it["group_random"] == view_group(it["angle_random"])
+        off = (body_heading(it["gait_random"].numpy()) - it["angle_random"] + 180) % 360 - 180
+        assert abs(off.mean()) < 2                              # the walker faces the drawn heading
+        assert it["angle"] in (30, 110, 200, 300)               # the fixed view is unchanged
+    again = EmotionDataModule(_source(n=400), seed=0)
+    again.setup()
+    other = EmotionDataModule(_source(n=400), seed=1)
+    other.setup()
+    assert (again._data["test"].random_angles == ds.random_angles).all()        # seeded
+    assert not np.allclose(other._data["test"].random_angles[:10], ds.random_angles[:10])
+
+
+def test_view_accuracy_at_random_headings_is_logged_from_the_random_views():
+    import lightning as L
+    import torch
+
+    from ewarenet.models.ecn import split_probabilities
+    from ewarenet.tasks.emotion import EmotionTask
+
+    dm = EmotionDataModule(_source(n=80), seed=0, batch_size=16)
+    dm.setup()
+    task = EmotionTask(net={"image_size": [32, 32], "channels": [4, 8, 4], "padding": 1, "head": "pooled"},
+                       optim={"name": "adam", "lr": 1e-3})
+    trainer = L.Trainer(accelerator="cpu", logger=False, enable_progress_bar=False, enable_model_summary=False,
+                        enable_checkpointing=False)
+    (res,) = trainer.test(task, datamodule=dm, verbose=False)
+    (val,) = trainer.validate(task, datamodule=dm, verbose=False)
+    assert "test/view_acc" in res and "val/view_acc_random" not in val    # only where the data carry them
+    task.eval()
+    hits = []
+    with torch.no_grad():
+        for b in dm.test_dataloader():
+            hits.append(split_probabilities(task(b["gait_random"]))[1].argmax(1) == b["group_random"])
+    assert res["test/view_acc_random"] == pytest.approx(float(torch.cat(hits).float().mean()), abs=1e-6)

@@ -17,6 +17,8 @@ split: holdout          # holdout 80/10/10 | paper 90/10 tested on val | kfold (
 split_by: subject       # the actor the key names (001_Angry, ale_walk_an_1_fin: 51 actors x 4 gaits in
                         # EWalk; formats/actors.py); keys that name nobody are their own group
 seed: ${seed}
+fold: 0                 # split=kfold: the test fold, 0..folds-1; all folds in one command:
+folds: 5                #   python train.py -m model=ecn_cpu data=ewalk data.split=kfold data.fold=0,1,2,3,4
 view_angles: [30, 110, 200, 300]
 jitter_angles: true
 batch_size: 32

@@ -23,6 +23,15 @@ class SplitDataModule(L.LightningDataModule):
         self._data: dict = {}
         self.test_split = "test"
 
+    def protocol_report(self) -> dict:
+        """How to read the test figures (goes into split.json and metrics.json as "data"). Checkpoints
+        are chosen on validation; under split=paper the test figures are on validation too."""
+        same = self.test_split == "val"
+        note = ("checkpoint selected and reported on the same (validation) split: the published protocol, "
+                "optimistic; split=kfold or holdout report on data never used for selection") if same \
+            else "checkpoint selected on validation, reported on the held-out test split"
+        return {"selected_on_reported_split": same, "protocol_note": note}
+
     def split_record(self) -> dict:
         return {**self.report, "keys": self.split_keys}
 

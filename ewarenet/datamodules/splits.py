@@ -11,6 +11,8 @@ SPLIT_PROTOCOLS: dict[str, dict[str, float]] = {
     "holdout": {"train": 0.8, "val": 0.1, "test": 0.1},
     "paper": {"train": 0.9, "val": 0.1, "test": 0.0},
 }
+# split="kfold" is no fraction protocol: see kfold_split (emotion data only)
+KFOLD = "kfold"
 
 
 def plain(x):
@@ -26,7 +28,8 @@ def plain(x):
 def resolve_fractions(split: str | Mapping[str, float]) -> dict[str, float]:
     if isinstance(split, str):
         if split not in SPLIT_PROTOCOLS:
-            raise ValueError(f"unknown split protocol {split!r}; known: {sorted(SPLIT_PROTOCOLS)}")
+            hint = " (kfold: emotion data only)" if split == KFOLD else ""
+            raise ValueError(f"unknown split protocol {split!r}{hint}; known: {sorted(SPLIT_PROTOCOLS)}")
         return dict(SPLIT_PROTOCOLS[split])
     fr = {k: float(split.get(k, 0.0)) for k in ("train", "val", "test")}
     extra = set(split) - set(fr)
@@ -56,3 +59,73 @@ def split_groups(groups: Sequence[str], fractions: Mapping[str, float], seed: in
     of_item = dict(zip(uniq, names))
     assigned = np.array([of_item[g] for g in groups])
     return {s: np.flatnonzero(assigned == s) for s in ("train", "val", "test")}
+
+
+def stratified_group_folds(groups: Sequence[str], labels: Sequence[int], k: int, seed) -> np.ndarray:
+    """The fold (0..k-1) of every item: whole groups per fold, each fold's label proportions as close
+    to the whole set's as the groups allow. Deterministic for a seed (anything
+    ``np.random.default_rng`` takes) and the set of (group, label) items, whatever their order.
+
+    Greedy, as scikit-learn's StratifiedGroupKFold: groups in a seeded random order, larger groups
+    first; each goes to the fold that minimises the spread over folds of every label's share
+    (mean over labels of the std over folds), ties to the fold with fewer items, then the lowest
+    index. Every fold gets at least one group (the last groups fill folds still empty).
+    """
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 2:
+        raise ValueError(f"k must be an integer >= 2, got {k!r}")
+    groups = np.asarray([str(g) for g in groups])
+    labels = np.asarray(labels)
+    if labels.shape != groups.shape:
+        raise ValueError(f"{len(groups)} groups but {labels.size} labels")
+    uniq, gi = np.unique(groups, return_inverse=True)           # sorted: independent of item order
+    if len(uniq) < k:
+        raise ValueError(f"{len(uniq)} groups cannot fill {k} folds")
+    _, li = np.unique(labels, return_inverse=True)
+    counts = np.zeros((len(uniq), li.max() + 1))
+    np.add.at(counts, (gi, li), 1.0)                               # items of each label per group
+    share = counts / counts.sum(0)                                 # the group's share of each label
+    perm = np.random.default_rng(seed).permutation(len(uniq))
+    order = perm[np.argsort(-counts.sum(1)[perm], kind="stable")]
+    fold_share, fold_size = np.zeros((k, counts.shape[1])), np.zeros(k)
+    fold_of = np.empty(len(uniq), dtype=np.int64)
+    for left, g in zip(range(len(uniq), 0, -1), order):
+        empty = np.flatnonzero(fold_size == 0)
+        cands = empty if len(empty) >= left else np.arange(k)
+        cost = []
+        for f in cands:
+            trial = fold_share.copy()
+            trial[f] += share[g]
+            cost.append(trial.std(0).mean())
+        cost = np.asarray(cost)
+        tied = cands[np.isclose(cost, cost.min(), rtol=0, atol=1e-12)]
+        f = tied[np.argmin(fold_size[tied])]                       # argmin: the lowest index on a tie
+        fold_of[g] = f
+        fold_share[f] += share[g]
+        fold_size[f] += counts[g].sum()
+    return fold_of[gi]
+
+
+def kfold_split(groups: Sequence[str], labels: Sequence[int], k: int, fold: int, seed: int,
+                val_fraction: float = 0.1) -> dict[str, np.ndarray]:
+    """Indices of the items in each split for fold ``fold`` of a stratified, grouped k-fold.
+
+    The k folds come from ``stratified_group_folds(groups, labels, k, seed)``; fold ``fold`` is the
+    test split, so over ``fold = 0..k-1`` every item is tested exactly once. Validation is one
+    stratified, grouped part of the other folds, about ``val_fraction`` of all items (a further
+    split of those folds into ``round((1 - 1/k) / val_fraction)`` parts, seeded by seed and fold);
+    the rest trains.
+    """
+    if isinstance(fold, bool) or not isinstance(fold, (int, np.integer)) or not 0 <= fold < k:
+        raise ValueError(f"fold must be an integer in 0..{k - 1} (k = {k}), got {fold!r}")
+    if not 0 < val_fraction < 1 - 1 / k:
+        raise ValueError(f"val_fraction must be in (0, {1 - 1 / k:g}), got {val_fraction!r}")
+    groups, labels = np.asarray([str(g) for g in groups]), np.asarray(labels)
+    test = stratified_group_folds(groups, labels, k, seed) == fold
+    rest = np.flatnonzero(~test)
+    n_rest = len(np.unique(groups[rest]))
+    parts = min(max(2, round((1 - 1 / k) / val_fraction)), n_rest)
+    if parts < 2:
+        raise ValueError(f"{len(np.unique(groups))} groups leave fold {fold} no training and validation groups")
+    val = rest[stratified_group_folds(groups[rest], labels[rest], parts, [seed, fold]) == 0]
+    train = np.setdiff1d(rest, val)
+    return {"train": train, "val": val, "test": np.flatnonzero(test)}

@@ -35,6 +35,9 @@ class EmotionTask(L.LightningModule):
         self.net = EmotionNet(self.net_config)
         self.metrics = torch.nn.ModuleDict({s: _metrics() for s in ("val", "test")})
         self.confusion = torch.nn.ModuleDict({s: MulticlassConfusionMatrix(NUM_EMOTIONS) for s in ("val", "test")})
+        # view groups at uniformly random headings, where the data carry them (the reported split)
+        self.view_random = torch.nn.ModuleDict({s: MulticlassAccuracy(NUM_VIEW_GROUPS, average="micro")
+                                                for s in ("val", "test")})
         self.label_smoothing = float(label_smoothing)
 
     def forward(self, gaits: torch.Tensor) -> torch.Tensor:
@@ -58,6 +61,8 @@ class EmotionTask(L.LightningModule):
         m["emotion_recall"].update(p_emotion, batch["emotion"])
         m["view_acc"].update(p_view, batch["group"])
         self.confusion[split].update(p_emotion, batch["emotion"])
+        if "gait_random" in batch:
+            self.view_random[split].update(split_probabilities(self(batch["gait_random"]))[1], batch["group_random"])
         self.log(f"{split}/loss", loss, on_step=False, on_epoch=True, batch_size=len(logits), sync_dist=True)
 
     def _eval_epoch_end(self, split: str):
@@ -67,6 +72,9 @@ class EmotionTask(L.LightningModule):
         # torchmetrics already reduced these over processes; sync_dist only silences Lightning's DDP warning
         acc = values.pop("emotion_acc")
         self.log(f"{split}/emotion_acc", acc, prog_bar=True, sync_dist=True)
+        if self.view_random[split].update_called:
+            values["view_acc_random"] = self.view_random[split].compute()
+            self.view_random[split].reset()
         self.log_dict({f"{split}/{k}": v for k, v in values.items()}, sync_dist=True)
         self.metrics[split].reset()
         cm = self.confusion[split].compute().cpu()
