@@ -21,6 +21,7 @@ def test_windows_shapes_and_labels():
     assert 0 <= item["emotion"] < 4
     # 120 frames, span 30, stride 15 -> starts 0, 15, ..., 90: 7 windows per track
     assert len(dm._data["train"]) == 7 * dm.report["tracks_per_split"]["train"]
+    assert dm.report["selected_on_reported_split"] is False and "held-out test" in dm.report["protocol_note"]
     # last_frame coords: the root of the last observed frame is the origin, the trajectory is kept
     assert np.abs(item["obs"][-1, 0].numpy()).max() < 1e-6
     assert np.abs(item["future"][-1, 0].numpy()).max() > 0.1

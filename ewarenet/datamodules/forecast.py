@@ -206,7 +206,7 @@ class ForecastDataModule(SplitDataModule):
             "dataset": self.name, "read": result.summary(), "fps": self.fps, "channels": self.channels,
             "obs_frames": self.obs_frames, "pred_frames": self.pred_frames, "stride": self.stride,
             "coords": self.coords, "split_by": self.split_by, "seed": self.seed,
-            "split": self.split_cfg,
+            "split": self.split_cfg, **self.protocol_report(),
             "test_split": self.test_split, "tracks_too_short": short,
             "windows_dropped_unobserved": dropped_windows,
             "tracks_per_split": {s: len(ii) for s, ii in idx.items()},
