@@ -5,6 +5,7 @@ numpy only. A record is one gait (or one track) of one person; variable length.
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -69,6 +70,34 @@ class ReadResult:
             log.info("%s: %d records", name, s["records"])
 
 
+F32_MAX = float(np.finfo(np.float32).max)
+
+
+def as_data_error(err: BaseException, path: str, where: str) -> DataError:
+    """``err`` itself if it is a DataError, else a DataError naming ``path`` and ``where`` with the
+    exception's type and text (the original stays as ``__cause__``). Readers funnel every failure
+    through this, so ``on_error="skip"`` can keep the good files whatever broke in a bad one."""
+    if isinstance(err, DataError):
+        return err
+    wrapped = DataError(path, where, f"{type(err).__name__}: {err}")
+    wrapped.__cause__ = err
+    return wrapped
+
+
+def to_float32(a) -> tuple[np.ndarray, np.ndarray]:
+    """``a`` cast to float32, and where the result is not finite: NaN, inf, and the values finite
+    in float64 but beyond float32's range (|x| > 3.4e38), which the cast turns into inf. Readers
+    check the cast array, never the source, so no such value reaches training."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        a32 = np.asarray(a).astype(np.float32)
+    return a32, ~np.isfinite(a32)
+
+
+def nonfinite_problem(value) -> str:
+    """Why ``to_float32`` rejected a source value: ``"is not finite"`` or ``"is beyond the float32 range ..."``."""
+    return f"is beyond the float32 range (+-{F32_MAX:.4g})" if math.isfinite(float(value)) else "is not finite"
+
+
 def check_gait(gait: np.ndarray, path: str, where: str, channels: int = 3) -> np.ndarray:
     """Validate one gait array and return it as float32 ``(T, 16, C)``; raise DataError otherwise."""
     a = np.asarray(gait)
@@ -76,10 +105,12 @@ def check_gait(gait: np.ndarray, path: str, where: str, channels: int = 3) -> np
         raise DataError(path, where, f"expected shape (T, 16, {channels}), got {a.shape}")
     if a.shape[0] < 1:
         raise DataError(path, where, "gait has no frames")
-    if not np.issubdtype(a.dtype, np.number):
-        raise DataError(path, where, f"non-numeric dtype {a.dtype}")
-    bad = ~np.isfinite(a)
+    if not np.issubdtype(a.dtype, np.number) or np.iscomplexobj(a):
+        raise DataError(path, where, f"non-numeric or complex dtype {a.dtype} (coordinates are real numbers)")
+    a32, bad = to_float32(a)
     if bad.any():
-        t, j, _ = np.argwhere(bad)[0]
-        raise DataError(path, where, f"{int(bad.sum())} non-finite coordinates (first at frame {t}, joint {j})")
-    return a.astype(np.float32)
+        t, j, c = np.argwhere(bad)[0]
+        v = a[t, j, c]
+        beyond = f"; {float(v)!r} {nonfinite_problem(v)}" if math.isfinite(float(v)) else ""
+        raise DataError(path, where, f"{int(bad.sum())} non-finite coordinates (first at frame {t}, joint {j}){beyond}")
+    return a32

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import logging
-import pickle
 import re
 import shutil
 from pathlib import Path
@@ -419,7 +418,7 @@ def test_read_dir_filters_and_misnamed(tmp_path, caplog):
     assert sorted({r.sequence for r in res.records}) == sorted(GOOD[1:])
     assert [(Path(s.path).name, s.where) for s in res.skipped] == [("walk_copy.skeleton", "file")]
     assert "not an NTU sample name" in res.skipped[0].reason
-    assert re.search(r"3 files read, 6 records; 1 files skipped \(0 broken, 1 misnamed\); 0 bodies dropped",
+    assert re.search(r"3 files read, 6 records; 1 files skipped \(0 broken, 1 misnamed, 0 broken symlinks\); 0 bodies dropped",
                      caplog.text)
     res = read_ntu_dir(tmp_path, actions=(60,), progress=False, workers=1)
     assert sorted({r.meta["action"] for r in res.records}) == [60]
@@ -466,7 +465,7 @@ def test_cache(tmp_path, monkeypatch, count_parses):
     kw = dict(on_error="skip", progress=False, workers=1, cache_dir=cache)
     first = read_ntu_dir(tmp_path / "data", **kw)
     assert len(count_parses) == 5                                   # 4 good + the broken one
-    files = list(cache.glob("ntu-*.pkl"))
+    files = list(cache.glob("ntu-*.npz"))
     assert len(files) == 1
 
     count_parses.clear()
@@ -476,14 +475,14 @@ def test_cache(tmp_path, monkeypatch, count_parses):
 
     # another config is another key
     read_ntu_dir(tmp_path / "data", min_track_frames=5, **kw)
-    assert len(count_parses) == 5 and len(list(cache.glob("ntu-*.pkl"))) == 2
+    assert len(count_parses) == 5 and len(list(cache.glob("ntu-*.npz"))) == 2
 
     # a cache written by another reader version is never used ...
     count_parses.clear()
     monkeypatch.setattr(ntu, "READER_VERSION", 2)
     read_ntu_dir(tmp_path / "data", **kw)
     assert len(count_parses) == 5
-    v2 = [f for f in cache.glob("ntu-*.pkl") if pickle.loads(f.read_bytes())["reader_version"] == 2]
+    v2 = [f for f in cache.glob("ntu-*.npz") if folder.cache_info(f)["reader_version"] == 2]
     assert len(v2) == 1 and v2[0] not in files
     # ... even when it sits under this version's key
     monkeypatch.setattr(ntu, "READER_VERSION", 1)
@@ -492,10 +491,10 @@ def test_cache(tmp_path, monkeypatch, count_parses):
     third = read_ntu_dir(tmp_path / "data", **kw)
     assert len(count_parses) == 5
     _records_equal(first, third)
-    assert pickle.loads(files[0].read_bytes())["reader_version"] == 1
+    assert folder.cache_info(files[0])["reader_version"] == 1
 
     # a corrupt cache is rebuilt
-    files[0].write_bytes(b"not a pickle")
+    files[0].write_bytes(b"not a cache")
     count_parses.clear()
     fourth = read_ntu_dir(tmp_path / "data", **kw)
     assert len(count_parses) == 5

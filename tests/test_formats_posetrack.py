@@ -452,10 +452,10 @@ def test_dir_cache(tmp_path, monkeypatch):
     assert len(calls) == 9                      # a cache of another reader version is not trusted
     monkeypatch.setattr(posetrack, "READER_VERSION", READER_VERSION)
 
-    pkls = sorted(cache.glob("posetrack-*.pkl"), key=os.path.getmtime)
-    assert len(pkls) == 3
-    for p in pkls:
-        p.write_bytes(b"not a pickle")
+    caches = sorted(cache.glob("posetrack-*.npz"), key=os.path.getmtime)
+    assert len(caches) == 3
+    for p in caches:
+        p.write_bytes(b"not a cache")
     _same(first, read_posetrack_dir(root, **kw))
     assert len(calls) == 12                     # a corrupt cache is rebuilt...
     read_posetrack_dir(root, **kw)

@@ -18,6 +18,8 @@ def _reader(path: Path) -> ReadResult:      # module level: picklable for the pr
     text = path.read_text()
     if text.startswith("bad"):
         raise DataError(path, "line 1", "bad header")
+    if text.startswith("overflow"):   # a reader bug or an input nobody thought of: not a DataError
+        raise OverflowError("Python int too large to convert to C long")
     return ReadResult([GaitRecord(key=path.stem, gait=np.zeros((2, 16, 3), np.float32))])
 
 
@@ -35,6 +37,21 @@ def test_read_files_skip_keeps_good_files_and_raise_stops(tmp_path, workers):
         read_files(_reader, files, on_error="raise", workers=workers, progress=False)
 
 
+@pytest.mark.parametrize("workers", [1, 2])
+def test_any_exception_in_one_file_is_a_data_error_naming_it(tmp_path, workers):
+    files = []
+    for i in range(10):
+        f = tmp_path / f"f{i}.txt"
+        f.write_text("overflow" if i == 6 else "ok")
+        files.append(f)
+    res = read_files(_reader, files, on_error="skip", workers=workers, progress=False)
+    assert [r.key for r in res.records] == [f"f{i}" for i in range(10) if i != 6]
+    assert [(s.path, s.where, s.reason) for s in res.skipped] == [
+        (str(files[6]), "file", "OverflowError: Python int too large to convert to C long")]
+    with pytest.raises(DataError, match="f6.txt: file: OverflowError"):
+        read_files(_reader, files, on_error="raise", workers=workers, progress=False)
+
+
 def test_cache_is_keyed_by_version_and_rebuilt_when_corrupt(tmp_path):
     f = tmp_path / "a.txt"
     f.write_text("ok")
@@ -47,7 +64,7 @@ def test_cache_is_keyed_by_version_and_rebuilt_when_corrupt(tmp_path):
     for version, expected_calls in ((1, 1), (1, 1), (2, 2)):
         res = cached("t", version, {"x": 1}, [f], tmp_path, cache, build)
         assert len(calls) == expected_calls and res.records[0].key == "a"
-    for p in cache.glob("*.pkl"):
+    for p in cache.glob("*.npz"):
         p.write_bytes(b"garbage")
     cached("t", 2, {"x": 1}, [f], tmp_path, cache, build)
     assert len(calls) == 3

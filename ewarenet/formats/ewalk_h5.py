@@ -43,8 +43,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, check_gait
+from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, as_data_error, check_gait
 from ..skeleton import EMOTIONS, NUM_JOINTS
+from .folder import list_files
 
 log = logging.getLogger(__name__)
 
@@ -263,8 +264,8 @@ def _read_pair(fpath: Path, lpath: Path | None, *, lmap: dict[int, int] | None,
                         continue
                     try:
                         raw = _read_label(lf, lpath, key)
-                    except DataError as e:
-                        raw = e
+                    except Exception as e:  # noqa: BLE001 - a bad label only costs the gait it labels
+                        raw = as_data_error(e, lpath, f"key {key!r}")
                     if raw is not None:
                         labels[key] = raw
 
@@ -291,9 +292,10 @@ def _read_pair(fpath: Path, lpath: Path | None, *, lmap: dict[int, int] | None,
                 else:
                     emotion = UNKNOWN_EMOTION
                 gait = _read_gait(ff, fpath, key)
-            except DataError as e:
+            except Exception as exc:  # noqa: BLE001 - one broken gait never loses the others under "skip"
+                e = as_data_error(exc, fpath, where)
                 if on_error == "raise":
-                    raise
+                    raise e
                 skip(e.path, key, e.problem)
                 continue
             records.append(GaitRecord(key=key, gait=gait, emotion=emotion, fps=fps, subject=key,
@@ -349,16 +351,17 @@ def find_ewalk_pairs(root: str | Path) -> list[tuple[Path, Path | None]]:
     covers features.h5, features_ELMD.h5, features_CVAEGCN_1_2000.h5, features4DCVAEGCN.h5 and
     sample_features.h5. Sorted by file name. A missing folder raises DataError.
     """
-    rootp = Path(root)
+    return _find_pairs(Path(root))[0]
+
+
+def _find_pairs(rootp: Path) -> tuple[list[tuple[Path, Path | None]], list[Skip]]:
+    """(the pairs, skips for broken symbolic links in the folder)."""
     if not rootp.is_dir():
         state = "is not a folder" if rootp.exists() else "not found"
         raise DataError(rootp, "folder", f"{state}; looked for {_EXPECTED}")
-    pairs: list[tuple[Path, Path | None]] = []
-    for p in sorted(rootp.iterdir(), key=lambda q: q.name):
-        if p.is_file() and _FEATURES_RE.match(p.name):
-            lab = next((c for c in _label_candidates(p) if c.is_file()), None)
-            pairs.append((p, lab))
-    return pairs
+    features, broken_links = list_files(rootp, lambda name: _FEATURES_RE.match(name) is not None, recursive=False)
+    pairs = [(p, next((c for c in _label_candidates(p) if c.is_file()), None)) for p in features]
+    return pairs, broken_links
 
 
 def read_ewalk_dir(root: str | Path, *, files: Sequence[str] | None = None,
@@ -379,12 +382,11 @@ def read_ewalk_dir(root: str | Path, *, files: Sequence[str] | None = None,
     fps = _check_args(on_error, fps)
     lmap, lookup = _labelling(labels_from_keys, label_map, key_emotions)
     rootp = Path(root)
-    pairs = find_ewalk_pairs(rootp)
+    pairs, skipped = _find_pairs(rootp)
     if not pairs:
         present = sorted(p.name for p in rootp.iterdir())
         raise DataError(rootp, "folder", f"no features files; expected {_EXPECTED}; found {present[:20]}")
 
-    skipped: list[Skip] = []
     todo: list[tuple[Path, Path | None] | DataError] = list(pairs)
     if files is not None:
         if isinstance(files, (str, Path)):
@@ -392,6 +394,8 @@ def read_ewalk_dir(root: str | Path, *, files: Sequence[str] | None = None,
         if not files:
             raise ValueError("files is empty; give None to read every features file")
         by_name = {f.name: (f, lab) for f, lab in pairs}
+        wanted = {Path(n).name for n in files}
+        skipped = [sk for sk in skipped if Path(sk.path).name in wanted]
         todo = [by_name.get(Path(n).name) or DataError(
                     rootp / Path(n).name, "file",
                     f"not among the features files in the folder: {sorted(by_name)}") for n in files]
@@ -406,9 +410,10 @@ def read_ewalk_dir(root: str | Path, *, files: Sequence[str] | None = None,
                 raise DataError(fpath, "file", "no labels file next to it (looked for "
                                 f"{[c.name for c in _label_candidates(fpath)]})")
             res = _read_pair(fpath, lpath, lmap=lmap, lookup=lookup, on_error=on_error, fps=fps)
-        except DataError as e:
+        except Exception as exc:  # noqa: BLE001 - whatever broke in one file must not lose the others
+            e = as_data_error(exc, item[0] if isinstance(item, tuple) else rootp, "file")
             if on_error == "raise":
-                raise
+                raise e
             # per-gait errors are handled inside _read_pair in skip mode, so this is file level
             skipped.append(Skip(e.path, "file", e.problem))
             log.warning("%s: skipped the whole file: %s", e.path, e.problem)

@@ -1,24 +1,32 @@
-"""Reading a whole dataset folder: parallel over files with a progress bar, the ``on_error``
-policy, and a cache keyed by the reader's config and version so a second run starts in seconds.
+"""Reading a whole dataset folder: listing its files (directory symlinks followed), parallel
+reading with a progress bar, the ``on_error`` policy, and a cache keyed by the reader's version,
+its config and the files' contents, so a second run starts in seconds.
+
+The cache is one ``.npz`` per key, loaded with ``allow_pickle=False``: the record arrays plus a
+JSON header for everything else. Loading it can never run code, whoever wrote the file.
 
 numpy and the standard library only (tqdm for the bar when installed).
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import logging
 import os
-import pickle
+import tempfile
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from ..records import DataError, ReadResult, Skip
+import numpy as np
+
+from ..records import GaitRecord, ReadResult, Skip, as_data_error
 
 log = logging.getLogger(__name__)
 
 ON_ERROR = ("raise", "skip")
+CACHE_FORMAT = 1   # bump when the cache layout below changes
 
 
 def check_on_error(on_error: str) -> str:
@@ -26,6 +34,51 @@ def check_on_error(on_error: str) -> str:
         raise ValueError(f"on_error must be one of {ON_ERROR}, got {on_error!r}")
     return on_error
 
+
+# --- listing ------------------------------------------------------------------------------------
+
+def list_files(root: str | Path, match: Callable[[str], bool], *,
+               recursive: bool = True) -> tuple[list[Path], list[Skip]]:
+    """(files under ``root`` whose name satisfies ``match``, sorted; skips for broken links).
+
+    Directory symlinks are followed (Python 3.11's ``rglob`` silently does not, so a linked-in
+    ``nturgb+d_skeletons/`` would vanish). Every real folder is listed once, so a link to an
+    ancestor cannot loop and a second link to the same folder cannot duplicate records. A
+    dangling link is a ``Skip(link, "symlink", ...)``: whatever it pointed at is not read.
+    Paths stay under ``root`` as given (links are not resolved), so keys and sources do not move.
+    """
+    root = Path(root)
+    files: list[Path] = []
+    skipped: list[Skip] = []
+    seen: set[tuple[int, int]] = set()
+    todo = [root]
+    while todo:
+        d = todo.pop()
+        try:
+            st = d.stat()
+            entries = sorted(os.scandir(d), key=lambda e: e.name)
+        except OSError as e:
+            skipped.append(Skip(str(d), "folder", f"cannot list: {e.strerror or e}"))
+            log.warning("%s: cannot list this folder (%s); not read", d, e)
+            continue
+        if (st.st_dev, st.st_ino) in seen:
+            log.info("%s: folder already listed through another path (a symlink); not read twice", d)
+            continue
+        seen.add((st.st_dev, st.st_ino))
+        for e in entries:
+            p = d / e.name
+            if e.is_symlink() and not p.exists():
+                skipped.append(Skip(str(p), "symlink", f"broken symbolic link (-> {os.readlink(p)}); not read"))
+                log.warning("%s: broken symbolic link (-> %s); not read", p, os.readlink(p))
+            elif e.is_dir():              # follows symlinks
+                if recursive:
+                    todo.append(p)
+            elif e.is_file() and match(e.name):
+                files.append(p)
+    return sorted(files), skipped
+
+
+# --- reading ------------------------------------------------------------------------------------
 
 def _progress(iterable, total: int, desc: str, enabled: bool):
     if not enabled:
@@ -41,15 +94,16 @@ def _guarded(args):
     fn, path = args
     try:
         return fn(path), None
-    except DataError as e:
-        return None, e
+    except Exception as e:  # noqa: BLE001 - whatever broke in one file must not lose the others
+        return None, as_data_error(e, path, "file")
 
 
 def read_files(read_one: Callable[[Path], ReadResult], files: Sequence[Path], *, on_error: str = "raise",
                workers: int = 0, progress: bool = True, desc: str = "reading") -> ReadResult:
     """Apply ``read_one`` (a picklable, module-level function) to every file and merge the results.
 
-    A DataError in one file stops the read (``on_error="raise"``) or becomes a counted file-level
+    Any exception in one file (a DataError, or whatever else a malformed file provokes) stops the
+    read as a DataError naming the file (``on_error="raise"``) or becomes a counted file-level
     skip (``"skip"``); the other files' records are kept either way until the stop. ``workers``:
     0 = one per CPU (serial below 8 files), 1 = serial, n = n processes. Order is the files' order.
     """
@@ -81,43 +135,144 @@ def _merge(out: ReadResult, results, files, on_error) -> None:
         out.skipped.extend(res.skipped)
 
 
+# --- the cache ----------------------------------------------------------------------------------
+
+def _digest(path: Path) -> str:
+    """A fast hash of the file's bytes; an unreadable file keys on its error (the reader reports it)."""
+    try:
+        with open(path, "rb") as fh:
+            return hashlib.file_digest(fh, lambda: hashlib.blake2b(digest_size=16)).hexdigest()
+    except OSError as e:
+        return f"unreadable: {e.strerror or e}"
+
+
 def cache_key(name: str, reader_version: int, config: dict, files: Sequence[Path], root: Path) -> str:
-    """Changes whenever the reader version, its config or any input file (name, size, mtime) changes."""
-    stats = []
-    for f in files:
-        st = Path(f).stat()
-        stats.append([os.path.relpath(f, root), st.st_size, st.st_mtime_ns])
-    blob = json.dumps({"name": name, "reader_version": reader_version, "config": config, "files": stats},
+    """Changes whenever the reader version, its config, the root folder or any input file (name,
+    or content) changes. The root counts both as given and resolved: records' ``source``
+    paths are built from the root as given, and a copy of a folder elsewhere is another dataset."""
+    root = Path(root)
+    stats = [[os.path.relpath(f, root), _digest(Path(f))] for f in files]
+    blob = json.dumps({"format": CACHE_FORMAT, "name": name, "reader_version": reader_version, "config": config,
+                       "root": str(root), "resolved_root": str(root.resolve()), "files": stats},
                       sort_keys=True, default=str)
     return hashlib.sha1(blob.encode()).hexdigest()[:20]
+
+
+_ARRAY_FIELDS = ("gait", "mask")
+_JSON_FIELDS = tuple(f.name for f in dataclasses.fields(GaitRecord) if f.name not in _ARRAY_FIELDS)
+
+
+def _encode(result: ReadResult, header: dict) -> dict[str, np.ndarray]:
+    """The result as arrays for ``np.savez``: gaits and masks concatenated over frames (one array per
+    coordinate count), every other field in a JSON ``header`` member. Raises TypeError/ValueError
+    where a record would not come back identical (non-JSON meta, a tuple, a non-float32 gait)."""
+    recs = []
+    gaits: dict[int, list[np.ndarray]] = {}
+    masks: list[np.ndarray] = []
+    for r in result.records:
+        if r.gait.dtype != np.float32 or r.gait.ndim != 3 or (r.mask is not None and r.mask.dtype != bool):
+            raise TypeError(f"record {r.key!r}: gait must be float32 (T, J, C) and mask bool")
+        row = {f: getattr(r, f) for f in _JSON_FIELDS}
+        row.update(frames=r.num_frames, channels=int(r.gait.shape[-1]), has_mask=r.mask is not None)
+        recs.append(row)
+        gaits.setdefault(row["channels"], []).append(r.gait)
+        if r.mask is not None:
+            masks.append(r.mask)
+    skipped = [[s.path, s.where, s.reason] for s in result.skipped]
+    doc = {**header, "records": recs, "skipped": skipped}
+    text = json.dumps(doc, allow_nan=True)
+    back = json.loads(text)
+    if back["records"] != recs or back["skipped"] != skipped:
+        raise ValueError("record fields do not survive JSON unchanged (tuples, non-string dict keys, NaN?)")
+    arrays = {f"gaits_c{c}": np.concatenate(g) for c, g in gaits.items()}
+    if masks:
+        arrays["masks"] = np.concatenate(masks)
+    arrays["header"] = np.frombuffer(text.encode(), np.uint8)
+    return arrays
+
+
+def _decode(z) -> tuple[dict, ReadResult]:
+    """Inverse of ``_encode`` from an open ``np.load``; raises on anything inconsistent."""
+    doc = json.loads(bytes(z["header"]).decode())
+    arrays = {k: z[k] for k in z.files if k != "header"}
+    cursors = dict.fromkeys(arrays, 0)
+    records = []
+
+    def take(member: str, n: int) -> np.ndarray:
+        a, start = arrays[member], cursors[member]
+        if start + n > len(a):
+            raise ValueError(f"member {member!r} holds fewer frames than the header lists")
+        cursors[member] = start + n
+        return a[start:start + n]
+
+    for row in doc["records"]:
+        n = int(row["frames"])
+        gait = take(f"gaits_c{int(row['channels'])}", n)
+        mask = take("masks", n) if row["has_mask"] else None
+        if gait.dtype != np.float32 or (mask is not None and mask.dtype != bool):
+            raise ValueError("unexpected dtypes")
+        records.append(GaitRecord(gait=gait, mask=mask, **{f: row[f] for f in _JSON_FIELDS}))
+    if any(cursors[k] != len(a) for k, a in arrays.items()):
+        raise ValueError("arrays hold more frames than the header lists")
+    return doc, ReadResult(records, [Skip(*s) for s in doc["skipped"]])
+
+
+def cache_info(path: str | Path) -> dict:
+    """The header of a cache file (format, name, reader_version, key, config), without its records."""
+    with np.load(path, allow_pickle=False) as z:
+        doc = json.loads(bytes(z["header"]).decode())
+    return {k: v for k, v in doc.items() if k not in ("records", "skipped")}
+
+
+def _load_cache(path: Path, name: str, reader_version: int, key: str) -> ReadResult | None:
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            doc, result = _decode(z)
+    except Exception as e:  # noqa: BLE001 - any unreadable cache (truncated, crafted, pickled) is rebuilt
+        log.warning("%s: cache %s unreadable (%s: %s); ignoring it and rebuilding", name, path, type(e).__name__, e)
+        return None
+    if (doc.get("format"), doc.get("reader_version"), doc.get("key")) != (CACHE_FORMAT, reader_version, key):
+        log.warning("%s: cache %s is from another reader version or cache format; rebuilding", name, path)
+        return None
+    log.info("%s: loaded %d records from cache %s", name, len(result.records), path)
+    return result
+
+
+def _write_cache(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """Write under a unique temporary name, then rename: concurrent builders never share a
+    half-written file, and a reader sees either no cache or a whole one."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def cached(name: str, reader_version: int, config: dict, files: Sequence[Path], root: Path,
            cache_dir: str | Path | None, build: Callable[[], ReadResult]) -> ReadResult:
     """Return ``build()``, from ``cache_dir`` when a cache with the same key exists.
 
-    A cache from another reader version or config never matches its key; one that cannot be read
-    or whose stored version disagrees is rebuilt, not trusted. ``cache_dir=None`` disables caching.
+    A cache from another reader version, config, root or file content never matches its key; one
+    that cannot be parsed or whose stored version disagrees is logged and rebuilt, never trusted.
+    A cache that cannot be written is logged and the built result returned. ``cache_dir=None``
+    disables caching.
     """
     if cache_dir is None:
         return build()
     key = cache_key(name, reader_version, config, files, root)
-    path = Path(cache_dir) / f"{name}-{key}.pkl"
+    path = Path(cache_dir) / f"{name}-{key}.npz"
     if path.is_file():
-        try:
-            with path.open("rb") as fh:
-                payload = pickle.load(fh)
-            if payload.get("reader_version") == reader_version and payload.get("key") == key:
-                log.info("%s: loaded %d records from cache %s", name, len(payload["result"].records), path)
-                return payload["result"]
-            log.warning("%s: cache %s is from another reader version; rebuilding", name, path)
-        except Exception as e:  # noqa: BLE001 - any unreadable cache is simply rebuilt
-            log.warning("%s: cache %s unreadable (%s); rebuilding", name, path, e)
+        hit = _load_cache(path, name, reader_version, key)
+        if hit is not None:
+            return hit
     result = build()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
-    with tmp.open("wb") as fh:
-        pickle.dump({"reader_version": reader_version, "key": key, "config": config, "result": result}, fh,
-                    protocol=pickle.HIGHEST_PROTOCOL)
-    os.replace(tmp, path)       # atomic: an interrupted write never leaves a half cache
+    header = {"format": CACHE_FORMAT, "name": name, "reader_version": reader_version, "key": key, "config": config}
+    try:
+        _write_cache(path, _encode(result, header))
+    except (OSError, TypeError, ValueError) as e:
+        log.warning("%s: could not write cache %s (%s: %s); continuing without it", name, path, type(e).__name__, e)
     return result

@@ -4,11 +4,11 @@ One file holds N gaits of a common padded length T:
 
 | array | shape | dtype | |
 | --- | --- | --- | --- |
-| ``gaits`` | (N, T, 16, C) | float | required; canonical joint order, C = 3 (metres, y up) or 2 (pixels) |
+| ``gaits`` | (N, T, 16, C) | real (not complex) | required; canonical joint order, C = 3 (metres, y up) or 2 (pixels); finite in float32 |
 | ``mask`` | (N, T, 16) | bool | optional, True where observed; NaN is allowed only where False |
 | ``length`` | (N,) | int | optional, valid frames per gait (the rest is padding) |
 | ``emotion`` | (N,) | int | optional, canonical order (happy, sad, angry, neutral), -1 = unknown |
-| ``track_id``, ``subject``, ``sequence`` | (N,) | str or int | optional grouping ids for leak-free splits |
+| ``track_id``, ``subject``, ``sequence`` | (N,) | str or int | optional grouping ids for leak-free splits; ``track_id`` unique in a file |
 | ``fps`` | () | float | optional (else the reader's ``fps``) |
 
 A folder of such files is read file by file (sorted); keys are ``<file stem>/<track_id or index>``.
@@ -19,13 +19,14 @@ from __future__ import annotations
 import logging
 import zipfile
 from collections.abc import Sequence
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
-from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip
+from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, as_data_error, nonfinite_problem, to_float32
 from ..skeleton import NUM_EMOTIONS, NUM_JOINTS
-from .folder import check_on_error
+from .folder import check_on_error, list_files, read_files
 
 log = logging.getLogger(__name__)
 
@@ -39,14 +40,34 @@ def _load(path: Path) -> dict:
     if not zipfile.is_zipfile(path):       # np.load would otherwise try to unpickle it
         raise DataError(path, "file", "not a readable .npz file (not a zip archive; truncated or another format?)")
     try:
-        with np.load(path, allow_pickle=False) as z:
-            return {k: z[k] for k in z.files}
-    except (zipfile.BadZipFile, EOFError, OSError) as e:
-        raise DataError(path, "file", f"not a readable .npz file ({e})") from None
-    except ValueError as e:       # object arrays need pickle, which we never enable
-        raise DataError(path, "file", f"cannot load without pickle ({e}); store ids as str or int arrays") from None
-    except Exception as e:  # noqa: BLE001 - a corrupt member (zlib, CRC, ...) is still a broken file
-        raise DataError(path, "file", f"corrupt .npz member ({type(e).__name__}: {e})") from None
+        z = np.load(path, allow_pickle=False)
+    except Exception as e:  # noqa: BLE001 - a zip numpy cannot open is a broken file, whatever it raises
+        raise DataError(path, "file", f"not a readable .npz file ({type(e).__name__}: {e})") from None
+    with z:
+        return {name: _member(z, name, path) for name in z.files}
+
+
+def _member(z, name: str, path: Path) -> np.ndarray:
+    try:
+        return z[name]
+    except Exception as e:  # noqa: BLE001 - zlib, CRC, EOF, a bad header: all mean a broken array
+        if _needs_pickle(z, name):   # object arrays need pickle, which we never enable
+            raise DataError(path, name, "object array: cannot be loaded without pickle, which this reader never "
+                                        "enables; store ids as str or int arrays") from None
+        raise DataError(path, name, f"truncated or corrupt array {name!r} in {path.name} "
+                                    f"({type(e).__name__}: {e})") from None
+
+
+def _needs_pickle(z, name: str) -> bool:
+    """Whether member ``name``'s .npy header declares an object dtype (read without loading the data)."""
+    member = name if name in z.zip.namelist() else f"{name}.npy"
+    readers = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
+    try:
+        with z.zip.open(member) as fh:
+            read_header = readers.get(np.lib.format.read_magic(fh))
+            return read_header is not None and read_header(fh)[2].hasobject
+    except Exception:  # noqa: BLE001 - an unreadable header is corrupt, not an object array
+        return False
 
 
 def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") -> ReadResult:
@@ -58,8 +79,8 @@ def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") ->
     g = z["gaits"]
     if g.ndim != 4 or g.shape[2] != NUM_JOINTS or g.shape[3] not in (2, 3):
         raise DataError(path, "gaits", f"expected shape (N, T, 16, C) with C = 2 or 3, got {g.shape}")
-    if not np.issubdtype(g.dtype, np.number):
-        raise DataError(path, "gaits", f"non-numeric dtype {g.dtype}")
+    if not np.issubdtype(g.dtype, np.number) or np.iscomplexobj(g):  # a cast would drop the imaginary part
+        raise DataError(path, "gaits", f"non-numeric or complex dtype {g.dtype}; coordinates must be real")
     n, t = g.shape[:2]
     unknown = sorted(set(z) - set(KNOWN))
     if unknown:
@@ -83,9 +104,11 @@ def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") ->
     ids = {k: field(k, (n,), "any") for k in _ID_FIELDS}
     if "fps" in z:
         f = z["fps"]
-        if f.shape != () or not np.issubdtype(f.dtype, np.number) or not np.isfinite(f) or float(f) <= 0:
+        if f.shape != () or f.dtype.kind not in "iuf" or not np.isfinite(f) or float(f) <= 0:
             raise DataError(path, "fps", f"expected a positive scalar, got {f!r}")
         fps = float(f)
+    sids = [{k: (str(v[i]) if v is not None else "") for k, v in ids.items()} for i in range(n)]
+    keys = _unique_keys(path, [sid["track_id"] for sid in sids])
     out = ReadResult([], [])
     for i in range(n):
         where = f"gaits[{i}]"
@@ -93,54 +116,66 @@ def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") ->
             ti = int(length[i]) if length is not None else t
             if not 1 <= ti <= t:
                 raise DataError(path, f"length[{i}]", f"length {ti} outside [1, {t}]")
-            gi = np.asarray(g[i, :ti], dtype=np.float32)
+            gi, bad3 = to_float32(g[i, :ti])
             mi = None if mask is None else mask[i, :ti].copy()
-            bad = ~np.isfinite(gi).all(-1)
+            bad = bad3.any(-1)
             if bad.any():
                 if mi is None or (bad & mi).any():
                     fr, j = np.argwhere(bad if mi is None else bad & mi)[0]
-                    raise DataError(path, where, f"{int(bad.sum())} non-finite joints (first at frame {fr}, joint {j})"
+                    v = g[i, fr, j][bad3[fr, j]][0]
+                    raise DataError(path, where, f"{int(bad.sum())} non-finite joints (first at frame {fr}, joint {j}: "
+                                    f"{float(v)!r} {nonfinite_problem(v)})"
                                     + ("" if mi is None else " where the mask says observed"))
                 gi[bad] = 0.0                 # NaN only where unobserved: a hole, not an error
             e = int(emotion[i]) if emotion is not None else UNKNOWN_EMOTION
             if not (e == UNKNOWN_EMOTION or 0 <= e < NUM_EMOTIONS):
                 raise DataError(path, f"emotion[{i}]", f"emotion {e} is not -1 or 0..{NUM_EMOTIONS - 1}")
-            sid = {k: (str(v[i]) if v is not None else "") for k, v in ids.items()}
-            key = f"{path.stem}/{sid['track_id'] or i}"
+            sid = sids[i]
             out.records.append(GaitRecord(
-                key=key, gait=gi, mask=mi, emotion=e, fps=fps,
+                key=keys[i], gait=gi, mask=mi, emotion=e, fps=fps,
                 subject=sid["subject"] or sid["track_id"], sequence=sid["sequence"] or sid["track_id"],
                 source=str(path), meta={"index": i, "track_id": sid["track_id"]}))
-        except DataError as err:
+        except Exception as exc:  # noqa: BLE001 - one broken gait never loses the others under "skip"
+            err = as_data_error(exc, path, where)
             if on_error == "raise":
-                raise
+                raise err
             out.skipped.append(Skip(err.path, err.where, err.problem))
     return out
 
 
+def _unique_keys(path: Path, track_ids: list[str]) -> list[str]:
+    """``<stem>/<track_id or index>`` per gait; two gaits with one key are a DataError naming both."""
+    keys: list[str] = []
+    first: dict[str, int] = {}
+    for i, tid in enumerate(track_ids):
+        key = f"{path.stem}/{tid or i}"
+        if key in first:
+            j = first[key]
+            what = (f"duplicate track_id {tid!r} for gaits[{j}] and gaits[{i}]" if track_ids[j] == tid else
+                    f"gaits[{j}] and gaits[{i}] would both get key {key!r} (a track_id equal to the index of a "
+                    "gait without one)")
+            raise DataError(path, "track_id", f"{what}; each gait needs its own id")
+        first[key] = i
+        keys.append(key)
+    return keys
+
+
 def read_npz_dir(root: str | Path, *, fps: float = 30.0, on_error: str = "raise") -> ReadResult:
-    """One ``.npz`` file, or every ``*.npz`` under a folder (recursive, sorted)."""
+    """One ``.npz`` file, or every ``*.npz`` under a folder (recursive, symlinked folders followed,
+    sorted). With ``on_error="skip"`` a broken file is ``Skip(path, "file", ...)`` and a broken
+    symbolic link ``Skip(link, "symlink", ...)``."""
     root = Path(root)
     check_on_error(on_error)
     if root.is_file():
         return read_npz(root, fps=fps, on_error=on_error)
     if not root.is_dir():
         raise DataError(root, "", "no such file or folder (expected a .npz file or a folder of them)")
-    files = sorted(root.rglob("*.npz"))
+    files, not_listed = list_files(root, lambda name: name.endswith(".npz"))
     if not files:
-        raise DataError(root, "", "no .npz files in this folder")
-    out = ReadResult([], [])
-    for f in files:
-        try:
-            r = read_npz(f, fps=fps, on_error=on_error)
-        except DataError as err:
-            if on_error == "raise":
-                raise
-            log.warning("skipping %s", err)
-            out.skipped.append(Skip(err.path, err.where, err.problem))
-            continue
-        out.records += r.records
-        out.skipped += r.skipped
+        raise DataError(root, "", f"no .npz files in this folder ({len(not_listed)} broken symbolic links)")
+    out = read_files(partial(read_npz, fps=fps, on_error=on_error), files, on_error=on_error, workers=1,
+                     progress=False)
+    out.skipped += not_listed
     return out
 
 

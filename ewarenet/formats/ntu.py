@@ -51,9 +51,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, check_gait
+from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, check_gait, nonfinite_problem, to_float32
 from ..skeleton import from_ntu25
-from .folder import cached, check_on_error, read_files
+from .folder import cached, check_on_error, list_files, read_files
 
 log = logging.getLogger(__name__)
 
@@ -153,10 +153,15 @@ def _show(raw: bytes, limit: int = 40) -> str:
     return repr(s if len(s) <= limit else s[:limit] + "...")
 
 
+_MAX_COUNT_DIGITS = 18  # fits int64; no real count comes close (it cannot exceed the file's lines)
+
+
 def _count_line(text: _Text, i: int, what: str) -> int:
     s = text.line(i).strip()
     if not s.isdigit():  # bytes.isdigit: ASCII digits only, so no sign, no blank
         raise text.error(i, f"expected {what} (a non-negative integer), got {_show(s)}")
+    if len(s) > _MAX_COUNT_DIGITS:   # before int(): Python refuses to convert over 4,300 digits
+        raise text.error(i, f"{what} has {len(s)} digits ({_show(s)}); the file has only {text.n} lines")
     return int(s)
 
 
@@ -353,18 +358,14 @@ def parse_skeleton(path: str | Path) -> dict:
             if i >= n:
                 raise DataError(p, f"line {n}", f"file ends after {f} of the {num_frames} announced frames "
                                                  f"(truncated)")
-            s = data[starts[i]: ends[i]].strip()
-            if not s.isdigit():
-                raise text.error(i, f"expected the number of bodies in frame {f + 1} (a non-negative integer), "
-                                    f"got {_show(s)}")
-            nb = int(s)
-            per_frame[f] = nb
+            nb = _count_line(text, i, f"the number of bodies in frame {f + 1}")
             end = i + 1 + _LINES_PER_BODY * nb
             if end > n:
                 full = (n - i - 1) // _LINES_PER_BODY
                 info_rows.extend(range(i + 1, i + 1 + _LINES_PER_BODY * full, _LINES_PER_BODY))
                 frame_of.extend([f] * full)
                 _truncated_body(text, i + 1 + _LINES_PER_BODY * full, f, num_frames, full, nb, info_rows)
+            per_frame[f] = nb         # only now: a count beyond the file would overflow int32
             info_rows.extend(range(i + 1, end, _LINES_PER_BODY))
             frame_of.extend([f] * nb)
             i = end
@@ -381,7 +382,13 @@ def parse_skeleton(path: str | Path) -> dict:
                                      f"a sample with a missing skeleton?)")
 
     ids, xyz, ts = _parse_bodies(text, info_rows)
-    joints = xyz.astype(np.float32).reshape(-1, NUM_NTU_JOINTS, 3)
+    joints, bad = to_float32(xyz)
+    if bad.any():  # finite in float64 (checked per line) but beyond float32
+        k, c = np.argwhere(bad)[0]
+        raise text.error(info_rows[k // NUM_NTU_JOINTS] + 2 + k % NUM_NTU_JOINTS,
+                         f"joint line: coordinate {_JOINT_FIELDS[c]} = {float(xyz[k, c])!r} "
+                         f"{nonfinite_problem(xyz[k, c])}")
+    joints = joints.reshape(-1, NUM_NTU_JOINTS, 3)
     tracking = ts.reshape(-1, NUM_NTU_JOINTS)
     groups: dict[bytes, list[int]] = {}
     for k, bid in enumerate(ids):
@@ -537,7 +544,8 @@ def _check_actions(actions: Iterable[int] | None) -> tuple[int, ...] | None:
 
 
 def _scan(root: Path, actions: tuple[int, ...] | None, missing: Collection[str]):
-    """(kept files, misnamed files, number of .skeleton files, number excluded as missing, actions seen)."""
+    """(kept files, misnamed files, number of .skeleton files, number excluded as missing, actions
+    seen, skips for broken symlinks)."""
     if not root.is_dir():
         state = "is not a folder" if root.exists() else "not found"
         raise DataError(root, "folder", f"{state}; expected NTU .skeleton files ({_EXAMPLE}), e.g. under "
@@ -546,9 +554,8 @@ def _scan(root: Path, actions: tuple[int, ...] | None, missing: Collection[str])
     misnamed: list[Path] = []
     seen: Counter = Counter()
     n_all = n_missing = 0
-    for f in sorted(root.rglob("*.skeleton")):
-        if not f.is_file():
-            continue
+    files, broken_links = list_files(root, lambda name: name.endswith(".skeleton"))
+    for f in files:
         n_all += 1
         stem = _stem_of(f.name)
         if stem is None:
@@ -562,15 +569,16 @@ def _scan(root: Path, actions: tuple[int, ...] | None, missing: Collection[str])
             n_missing += 1
             continue
         kept.append(f)
-    return kept, misnamed, n_all, n_missing, seen
+    return kept, misnamed, n_all, n_missing, seen, broken_links
 
 
 def _actions_text(actions: tuple[int, ...] | None) -> str:
     return "all actions" if actions is None else "actions " + ", ".join(f"A{a:03d}" for a in actions)
 
 
-def _listed(rootp: Path, acts: tuple[int, ...] | None, missing: Collection[str]) -> tuple[list[Path], list[Path]]:
-    kept, misnamed, n_all, n_missing, seen = _scan(rootp, acts, missing)
+def _listed(rootp: Path, acts: tuple[int, ...] | None,
+            missing: Collection[str]) -> tuple[list[Path], list[Path], list[Skip]]:
+    kept, misnamed, n_all, n_missing, seen, broken_links = _scan(rootp, acts, missing)
     if misnamed:
         log.warning("%s: %d .skeleton files are not named like NTU samples (%s) and are left out: %s",
                     rootp, len(misnamed), _EXAMPLE, [m.name for m in misnamed[:5]])
@@ -578,13 +586,14 @@ def _listed(rootp: Path, acts: tuple[int, ...] | None, missing: Collection[str])
         found = ", ".join(f"A{a:03d} x{c}" for a, c in sorted(seen.items())[:12]) or "none"
         raise DataError(rootp, "folder", f"no .skeleton files for {_actions_text(acts)}: found {n_all} .skeleton "
                                          f"files (actions: {found}), {n_missing} of the wanted ones excluded as "
-                                         f"missing skeletons, {len(misnamed)} not named like {_EXAMPLE}")
-    return kept, misnamed
+                                         f"missing skeletons, {len(misnamed)} not named like {_EXAMPLE}, "
+                                         f"{len(broken_links)} broken symbolic links")
+    return kept, misnamed, broken_links
 
 
 def list_ntu_files(root: str | Path, actions: Iterable[int] | None = WALKING_ACTIONS,
                    missing: Collection[str] | None = None) -> list[Path]:
-    """Every ``*.skeleton`` under ``root`` (recursive) of the given actions (``None``: all), less the
+    """Every ``*.skeleton`` under ``root`` (recursive, symlinked folders followed) of the given actions (``None``: all), less the
     stems in ``missing``; sorted by path. Files not named like NTU samples are left out with a
     warning. A missing folder, or one with no matching file, raises DataError.
     """
@@ -602,18 +611,18 @@ def read_ntu_dir(root: str | Path, *, actions: Iterable[int] | None = WALKING_AC
     ``on_error``: ``"raise"`` stops at the first broken file with its DataError; ``"skip"`` keeps
     going and reports each broken file as ``Skip(path, "file", "line N: problem")``. Dropped bodies
     are ``Skip(path, "body <id>", reason)`` with their frame count in the reason; files not named
-    like samples are ``Skip(path, "file", ...)`` in either mode. ``workers``: see
-    ``folder.read_files``. ``cache_dir``: cache keyed by ``READER_VERSION``, this configuration and
-    the files' names, sizes and mtimes (``folder.cached``); ``None`` disables it.
+    like samples are ``Skip(path, "file", ...)`` and broken symbolic links ``Skip(link, "symlink",
+    ...)`` in either mode (symlinked folders are followed: ``folder.list_files``). ``workers``: see
+    ``folder.read_files``. ``cache_dir``: cache keyed by ``READER_VERSION``, this configuration,
+    the root and the files' names and contents (``folder.cached``); ``None`` disables it.
     """
     check_on_error(on_error)
     min_track_frames, spread_ratio, fps = _check_config(min_track_frames, spread_ratio, fps)
     acts = _check_actions(actions)
     rootp = Path(root)
     missing = set() if missing_list is None else read_missing_list(missing_list)
-    files, misnamed = _listed(rootp, acts, missing)
+    files, misnamed, broken_links = _listed(rootp, acts, missing)
     config = {
-        "root": str(rootp.resolve()),
         "actions": None if acts is None else list(acts),
         "missing": None if missing_list is None
         else hashlib.sha1("\n".join(sorted(missing)).encode()).hexdigest(),
@@ -631,6 +640,7 @@ def read_ntu_dir(root: str | Path, *, actions: Iterable[int] | None = WALKING_AC
 
     res = cached("ntu", READER_VERSION, config, files, rootp, cache_dir, build)
     extra = [Skip(str(m), "file", f"name is not an NTU sample name ({_EXAMPLE}); not read") for m in misnamed]
+    extra += broken_links
     result = ReadResult(list(res.records), list(res.skipped) + extra)
 
     broken = [s for s in res.skipped if s.where == "file"]
@@ -638,7 +648,8 @@ def read_ntu_dir(root: str | Path, *, actions: Iterable[int] | None = WALKING_AC
     frames = sum(int(m.group(1)) for s in dropped if (m := re.search(r"\((\d+) frames", s.reason)))
     why = Counter(s.reason.split(" (")[0] for s in dropped)
     log.log(logging.WARNING if broken or extra else logging.INFO,
-            "%s: %d files read, %d records; %d files skipped (%d broken, %d misnamed); %d bodies dropped "
-            "(%d body-frames: %s)", rootp, len(files) - len(broken), len(result.records),
-            len(broken) + len(extra), len(broken), len(extra), len(dropped), frames, dict(why))
+            "%s: %d files read, %d records; %d files skipped (%d broken, %d misnamed, %d broken symlinks); "
+            "%d bodies dropped (%d body-frames: %s)", rootp, len(files) - len(broken), len(result.records),
+            len(broken) + len(extra), len(broken), len(misnamed), len(broken_links), len(dropped), frames,
+            dict(why))
     return result

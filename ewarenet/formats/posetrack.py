@@ -65,6 +65,7 @@ numpy and the standard library only (plus ``records``, ``skeleton`` and ``format
 from __future__ import annotations
 
 import functools
+import itertools
 import json
 import logging
 import math
@@ -75,7 +76,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, check_gait
+from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, check_gait, nonfinite_problem, to_float32
 from ..skeleton import COCO17_NAMES, from_coco17
 from . import folder
 
@@ -86,6 +87,7 @@ WALKING_BAND = (0.25, 3.0)   # body heights/s: walking ~0.5-1.0, running up to ~
 GAPS = ("split", "mask")
 WIDTH = len(COCO17_NAMES) * 3  # 51 values per annotation: 17 x [x, y, v]
 MAX_FILL = 100_000           # gaps="mask" never fills a track longer than this (a bad frame_id)
+MAX_FRAME_ID = 2 ** 53       # frame ids are exact in float64 and their differences fit int64 (real ones ~1e10)
 
 
 # --- configuration ------------------------------------------------------------------------
@@ -145,6 +147,8 @@ def _load(path: Path) -> dict:
         raise DataError(path, "file", f"not UTF-8 text: {e}") from None
     except RecursionError:
         raise DataError(path, "file", "JSON nested too deeply") from None
+    except ValueError as e:   # e.g. an integer of more than 4,300 digits (Python's int-string limit)
+        raise DataError(path, "file", f"not valid JSON: {e}") from None
     if not isinstance(doc, dict):
         raise DataError(path, "top level", f"is a JSON {type(doc).__name__}, expected an object with "
                                            "'images' and 'annotations'")
@@ -184,6 +188,8 @@ class _Images:
             fid = im.get("frame_id")
             if fid is not None and _as_int(fid) is None:
                 raise DataError(path, where, f"frame_id {fid!r} is not an integer")
+            if fid is not None and abs(_as_int(fid)) > MAX_FRAME_ID:
+                raise DataError(path, where, f"frame_id {fid!r} is out of range (|frame_id| <= 2**53)")
             vid = im.get("vid_id")
             self.index[iid] = i
             ids.append(iid)
@@ -218,33 +224,37 @@ def _keypoint_error(path: Path, j: int, pos: int, value: object, problem: str) -
 
 
 def _keypoint_array(rows: list[list], ann_index: list[int], path: Path) -> np.ndarray:
-    """(N, 51) float64 from the keypoint lists; names the first non-numeric or non-finite value."""
+    """(N, 51) float64 from the keypoint lists; names the first value that is not a JSON number
+    (``true`` included: Python's bool is an int) or not finite once cast to float32."""
     if not rows:
         return np.zeros((0, WIDTH))
-    try:  # fast path: no dtype, so strings are not silently parsed as numbers
-        arr = np.array(rows)
-        ok = arr.ndim == 2 and arr.dtype.kind in "fiu"
-    except (ValueError, TypeError):
-        ok = False
-    if not ok:
+    # one C-level pass over the types; only then may numpy convert (it would parse "12.5" and True)
+    if not set(map(type, itertools.chain.from_iterable(rows))) <= {int, float}:
         for row, j in zip(rows, ann_index):
             for pos, v in enumerate(row):
-                if isinstance(v, bool) or not isinstance(v, (int, float)):
+                if type(v) not in (int, float):
                     raise _keypoint_error(path, j, pos, v, f"is a JSON {type(v).__name__}, expected a number")
-        try:
-            arr = np.array(rows, dtype=np.float64)  # all plain numbers now (e.g. huge ints)
-        except OverflowError:
-            for row, j in zip(rows, ann_index):
-                for pos, v in enumerate(row):
-                    if isinstance(v, int) and abs(v) > 1e300:
-                        raise _keypoint_error(path, j, pos, v, "is too large for a coordinate") from None
-            raise
-    arr = arr.astype(np.float64, copy=False)
-    bad = ~np.isfinite(arr)
+    try:
+        arr = np.array(rows, dtype=np.float64)
+    except OverflowError:  # an int beyond float64
+        for row, j in zip(rows, ann_index):
+            for pos, v in enumerate(row):
+                if not _fits_float(v):
+                    raise _keypoint_error(path, j, pos, v, "is too large for a coordinate") from None
+        raise
+    _, bad = to_float32(arr)
     if bad.any():
         r, pos = np.argwhere(bad)[0]
-        raise _keypoint_error(path, ann_index[r], int(pos), float(arr[r, pos]), "is not finite")
+        raise _keypoint_error(path, ann_index[r], int(pos), float(arr[r, pos]), nonfinite_problem(arr[r, pos]))
     return arr
+
+
+def _fits_float(v: int | float) -> bool:
+    try:
+        float(v)
+    except OverflowError:
+        return False
+    return True
 
 
 def _bbox_median(boxes: list) -> list[float] | None:
@@ -260,7 +270,7 @@ def _bbox_median(boxes: list) -> list[float] | None:
         ok = False
     if not ok:
         good = [b for b in boxes if isinstance(b, list) and len(b) == 4 and all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) for v in b)]
+            type(v) in (int, float) and _fits_float(v) for v in b)]
         if not good:
             return None
         arr = np.array(good, dtype=np.float64)
@@ -431,17 +441,27 @@ def read_posetrack_file(path: str | Path, *, gaps: str = "split", max_gap: int =
 
 
 def list_posetrack_files(root: str | Path) -> list[Path]:
-    """Every ``*.json`` under ``root``, recursively (``annotations/train|val|test/*.json``), sorted."""
-    rootp = Path(root)
+    """Every ``*.json`` under ``root``, recursively (``annotations/train|val|test/*.json``), sorted;
+    symlinked folders are followed (``folder.list_files``)."""
+    return _find_files(Path(root))[0]
+
+
+def _find_files(rootp: Path) -> tuple[list[Path], list[Skip]]:
+    """(the JSON files under ``rootp``, skips for broken symlinks); DataError where there is none."""
     if not rootp.is_dir():
         state = "is not a folder" if rootp.exists() else "not found"
         raise DataError(rootp, "folder", f"{state}; expected PoseTrack annotations (*.json, "
                                          "e.g. annotations/train|val|test/*.json)")
-    files = sorted(p for p in rootp.rglob("*.json") if p.is_file())
+    files, broken_links = folder.list_files(rootp, lambda name: name.endswith(".json"))
     if not files:
-        raise DataError(rootp, "folder", "no *.json files found (recursively); expected PoseTrack "
-                                         "annotations such as annotations/train|val|test/*.json")
-    return files
+        raise DataError(rootp, "folder", f"no *.json files found (recursively; {len(broken_links)} broken "
+                                         "symbolic links); expected PoseTrack annotations such as "
+                                         "annotations/train|val|test/*.json")
+    return files, broken_links
+
+
+def _in_split(path: str | Path, rootp: Path, split: str | None) -> bool:
+    return split is None or str(split) in Path(path).relative_to(rootp).parts[:-1]
 
 
 def _unique_keys(result: ReadResult, root: Path) -> None:
@@ -467,19 +487,21 @@ def read_posetrack_dir(root: str | Path, *, split: str | None = None, gaps: str 
     - ``on_error``: ``"raise"`` stops at the first broken file; ``"skip"`` skips it
       (``Skip(path, place, problem)``) and keeps the others.
     - ``workers``: 0 = one process per CPU (serial below 8 files), 1 = serial, n = n processes.
-    - ``cache_dir``: reuse a previous result with the same ``READER_VERSION``, options and input
-      files (name, size, mtime); None = no cache.
+    - ``cache_dir``: reuse a previous result with the same ``READER_VERSION``, options, root and
+      input files (names and contents); None = no cache.
+
+    Symlinked folders are followed; a broken symbolic link is ``Skip(link, "symlink", ...)``.
 
     A key that occurs in more than one file is prefixed with the file's path under ``root``.
     """
     cfg = _check_config(gaps, max_gap, min_frames, fps, speed_band)
     folder.check_on_error(on_error)
     rootp = Path(root)
-    files = list_posetrack_files(rootp)
-    if split is not None:
-        files = [f for f in files if str(split) in f.relative_to(rootp).parts[:-1]]
-        if not files:
-            raise DataError(rootp, "folder", f"no *.json files below a folder named {split!r}")
+    files, broken_links = _find_files(rootp)
+    files = [f for f in files if _in_split(f, rootp, split)]
+    broken_links = [s for s in broken_links if _in_split(s.path, rootp, split)]
+    if not files:
+        raise DataError(rootp, "folder", f"no *.json files below a folder named {split!r}")
     config = {**cfg, "speed_band": None if cfg["speed_band"] is None else list(cfg["speed_band"]),
               "split": split, "on_error": on_error}
 
@@ -491,6 +513,7 @@ def read_posetrack_dir(root: str | Path, *, split: str | None = None, gaps: str 
         _unique_keys(res, rootp)
         return res
 
-    result = folder.cached("posetrack", READER_VERSION, config, files, rootp, cache_dir, build)
+    res = folder.cached("posetrack", READER_VERSION, config, files, rootp, cache_dir, build)
+    result = ReadResult(list(res.records), list(res.skipped) + broken_links)
     result.log_summary(str(rootp))
     return result
