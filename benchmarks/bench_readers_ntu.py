@@ -142,7 +142,7 @@ def main() -> None:
         second = read_ntu_dir(Path(tmp), workers=args.workers, cache_dir=cache, **kw)
         warm = time.perf_counter() - t
         assert len(first.records) == len(second.records)
-        size = sum(p.stat().st_size for p in cache.glob("*.pkl")) / 1e6
+        size = sum(p.stat().st_size for p in cache.glob("*.npz")) / 1e6
         print(f"read_ntu_dir with cache_dir (workers={args.workers}): first call {cold * 1e3:.0f} ms "
               f"(parse + write a {size:.1f} MB cache), second call {warm * 1e3:.0f} ms "
               f"({len(second.records)} records from the cache)")

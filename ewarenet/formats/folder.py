@@ -16,7 +16,7 @@ import logging
 import os
 import tempfile
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -138,10 +138,11 @@ def _merge(out: ReadResult, results, files, on_error) -> None:
 # --- the cache ----------------------------------------------------------------------------------
 
 def _digest(path: Path) -> str:
-    """A fast hash of the file's bytes; an unreadable file keys on its error (the reader reports it)."""
+    """A hash of the file's bytes (SHA-256: hardware-accelerated on most CPUs, several times faster
+    than blake2b here); an unreadable file keys on its error, which the reader then reports."""
     try:
         with open(path, "rb") as fh:
-            return hashlib.file_digest(fh, lambda: hashlib.blake2b(digest_size=16)).hexdigest()
+            return hashlib.file_digest(fh, "sha256").hexdigest()
     except OSError as e:
         return f"unreadable: {e.strerror or e}"
 
@@ -151,7 +152,10 @@ def cache_key(name: str, reader_version: int, config: dict, files: Sequence[Path
     or content) changes. The root counts both as given and resolved: records' ``source``
     paths are built from the root as given, and a copy of a folder elsewhere is another dataset."""
     root = Path(root)
-    stats = [[os.path.relpath(f, root), _digest(Path(f))] for f in files]
+    files = [Path(f) for f in files]
+    with ThreadPoolExecutor(max_workers=min(8, os.cpu_count() or 1)) as pool:  # hashlib releases the GIL
+        digests = list(pool.map(_digest, files))
+    stats = [[os.path.relpath(f, root), d] for f, d in zip(files, digests)]
     blob = json.dumps({"format": CACHE_FORMAT, "name": name, "reader_version": reader_version, "config": config,
                        "root": str(root), "resolved_root": str(root.resolve()), "files": stats},
                       sort_keys=True, default=str)
