@@ -98,8 +98,14 @@ def _wrong_dtype(p: Path) -> None:
     _rewrite(p, gaits_c2=g.astype(np.float64))
 
 
+def _wrong_shape(p: Path) -> None:
+    with np.load(p) as z:
+        g = z["gaits_c2"]
+    _rewrite(p, gaits_c2=g.reshape(len(g), 8, 4))
+
+
 @pytest.mark.parametrize("corrupt", [_truncate, _bad_header, _short_gaits, _extra_frames, _object_member,
-                                     _wrong_dtype])
+                                     _wrong_dtype, _wrong_shape])
 def test_a_cache_that_fails_to_parse_is_logged_and_rebuilt(tmp_path, monkeypatch, caplog, corrupt):
     root, cache = tmp_path / "data", tmp_path / "cache"
     make_tree(root, 2, 1)

@@ -148,9 +148,9 @@ def _digest(path: Path) -> str:
 
 
 def cache_key(name: str, reader_version: int, config: dict, files: Sequence[Path], root: Path) -> str:
-    """Changes whenever the reader version, its config, the root folder or any input file (name,
-    or content) changes. The root counts both as given and resolved: records' ``source``
-    paths are built from the root as given, and a copy of a folder elsewhere is another dataset."""
+    """Changes whenever the reader version, its config, the root folder or any input file's name or
+    content changes. The root counts both as given and resolved: records' ``source`` paths are
+    built from the root as given, and a copy of a folder elsewhere is another dataset."""
     root = Path(root)
     files = [Path(f) for f in files]
     with ThreadPoolExecutor(max_workers=min(8, os.cpu_count() or 1)) as pool:  # hashlib releases the GIL
@@ -210,11 +210,14 @@ def _decode(z) -> tuple[dict, ReadResult]:
         return a[start:start + n]
 
     for row in doc["records"]:
-        n = int(row["frames"])
-        gait = take(f"gaits_c{int(row['channels'])}", n)
+        n, c = int(row["frames"]), int(row["channels"])
+        if n < 1:
+            raise ValueError(f"record {row.get('key')!r} lists {n} frames")
+        gait = take(f"gaits_c{c}", n)
         mask = take("masks", n) if row["has_mask"] else None
-        if gait.dtype != np.float32 or (mask is not None and mask.dtype != bool):
-            raise ValueError("unexpected dtypes")
+        if gait.dtype != np.float32 or gait.ndim != 3 or gait.shape[-1] != c or \
+                (mask is not None and (mask.dtype != bool or mask.shape != gait.shape[:2])):
+            raise ValueError(f"record {row.get('key')!r}: unexpected array dtype or shape")
         records.append(GaitRecord(gait=gait, mask=mask, **{f: row[f] for f in _JSON_FIELDS}))
     if any(cursors[k] != len(a) for k, a in arrays.items()):
         raise ValueError("arrays hold more frames than the header lists")

@@ -4,14 +4,16 @@ One file holds N gaits of a common padded length T:
 
 | array | shape | dtype | |
 | --- | --- | --- | --- |
-| ``gaits`` | (N, T, 16, C) | real (not complex) | required; canonical joint order, C = 3 (metres, y up) or 2 (pixels); finite in float32 |
+| ``gaits`` | (N, T, 16, C) | real | required; canonical joint order, C = 3 (metres, y up) or 2 (pixels) |
 | ``mask`` | (N, T, 16) | bool | optional, True where observed; NaN is allowed only where False |
 | ``length`` | (N,) | int | optional, valid frames per gait (the rest is padding) |
 | ``emotion`` | (N,) | int | optional, canonical order (happy, sad, angry, neutral), -1 = unknown |
-| ``track_id``, ``subject``, ``sequence`` | (N,) | str or int | optional grouping ids for leak-free splits; ``track_id`` unique in a file |
+| ``track_id``, ``subject``, ``sequence`` | (N,) | str or int | optional grouping ids for leak-free splits |
 | ``fps`` | () | float | optional (else the reader's ``fps``) |
 
-A folder of such files is read file by file (sorted); keys are ``<file stem>/<track_id or index>``.
+A folder of such files is read file by file (sorted); keys are ``<file stem>/<track_id or index>``, so
+two gaits of one file with one ``track_id`` are an error. Gaits must be real (complex is an error, not
+a silently dropped imaginary part) and finite once cast to float32 wherever the mask says observed.
 numpy and the standard library only.
 """
 from __future__ import annotations
@@ -24,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, as_data_error, nonfinite_problem, to_float32
+from ..records import (UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, as_data_error, nonfinite_problem,
+                       to_float32)
 from ..skeleton import NUM_EMOTIONS, NUM_JOINTS
 from .folder import check_on_error, list_files, read_files
 

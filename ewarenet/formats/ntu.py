@@ -28,6 +28,7 @@ What the reader does with it:
 
 Every format problem is a ``records.DataError`` naming the file and ``line N`` (1-based): a
 truncated file (reported at its last line), a wrong joint or field count, a non-numeric field,
+a count of more than 18 digits, a coordinate beyond float32 (finite as text, inf once cast),
 fewer frames than announced, non-blank content after the announced frames, an empty file, and a
 file whose frames hold no body at all (a sample with a missing skeleton). The body lines are
 parsed in bulk with numpy, exactly (x, y, z equal ``float()`` of their text). The fields the
@@ -51,7 +52,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, check_gait, nonfinite_problem, to_float32
+from ..records import (UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, check_gait, nonfinite_problem,
+                       to_float32)
 from ..skeleton import from_ntu25
 from .folder import cached, check_on_error, list_files, read_files
 
@@ -593,9 +595,10 @@ def _listed(rootp: Path, acts: tuple[int, ...] | None,
 
 def list_ntu_files(root: str | Path, actions: Iterable[int] | None = WALKING_ACTIONS,
                    missing: Collection[str] | None = None) -> list[Path]:
-    """Every ``*.skeleton`` under ``root`` (recursive, symlinked folders followed) of the given actions (``None``: all), less the
-    stems in ``missing``; sorted by path. Files not named like NTU samples are left out with a
-    warning. A missing folder, or one with no matching file, raises DataError.
+    """Every ``*.skeleton`` under ``root`` (recursive, symlinked folders followed) of the given
+    actions (``None``: all), less the stems in ``missing``; sorted by path. Files not named like
+    NTU samples are left out with a warning. A missing folder, or one with no matching file,
+    raises DataError.
     """
     return _listed(Path(root), _check_actions(actions), set(missing or ()))[0]
 

@@ -76,7 +76,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, check_gait, nonfinite_problem, to_float32
+from ..records import (UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, check_gait, nonfinite_problem,
+                       to_float32)
 from ..skeleton import COCO17_NAMES, from_coco17
 from . import folder
 
@@ -186,14 +187,15 @@ class _Images:
             if iid in self.index:
                 raise DataError(path, where, f"duplicate image id {iid!r} (also images[{self.index[iid]}])")
             fid = im.get("frame_id")
-            if fid is not None and _as_int(fid) is None:
+            fid_int = None if fid is None else _as_int(fid)
+            if fid is not None and fid_int is None:
                 raise DataError(path, where, f"frame_id {fid!r} is not an integer")
-            if fid is not None and abs(_as_int(fid)) > MAX_FRAME_ID:
+            if fid_int is not None and abs(fid_int) > MAX_FRAME_ID:
                 raise DataError(path, where, f"frame_id {fid!r} is out of range (|frame_id| <= 2**53)")
             vid = im.get("vid_id")
             self.index[iid] = i
             ids.append(iid)
-            fids.append(None if fid is None else _as_int(fid))
+            fids.append(fid_int)
             self.video.append(path.stem if vid is None else str(vid))
             self.name.append("" if im.get("file_name") is None else str(im["file_name"]))
         # videos in order of first appearance; frame index per image (module docstring)
