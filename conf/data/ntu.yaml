@@ -2,7 +2,7 @@
 # depth, e.g. data/ntu/nturgb+d_skeletons/S001C001P001R001A059.skeleton), optionally with
 # NTU_RGBD_samples_with_missing_skeletons.txt. Camera-space metres at 30 fps, global trajectory
 # kept; not-tracked joints are masked. The first read is parallel with a progress bar and cached
-# in .ewarenet_cache/ (keyed by reader version + config + file stats).
+# in .ewarenet_cache/ (keyed by reader version, config, root folder and file contents).
 _target_: ewarenet.datamodules.forecast.ForecastDataModule
 name: ntu
 source:
