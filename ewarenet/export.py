@@ -23,10 +23,33 @@ from ewarenet.skeleton import EMOTIONS, JOINTS, NUM_JOINTS, PARENTS
 MANIFEST_FORMAT = 1
 
 
+# float spacing at 1.0: a coordinate x is resolved to about |x| * eps
+EPS_FLOAT32 = torch.finfo(torch.float32).eps
+EPS_FLOAT64 = torch.finfo(torch.float64).eps
+# the coarsest input spacing intent.pt / forecaster.pt accept, as a share of the spread of the
+# coordinates the forecaster was trained on (the mean of the normalisation's position_std)
+RESOLUTION_SHARE = 0.01
+
+
+def working_precision(gaits: torch.Tensor) -> torch.Tensor:
+    """float64 input stays float64 (so a world origin can be subtracted exactly); anything else is float32."""
+    return gaits if gaits.dtype == torch.float64 else gaits.float()
+
+
+def spacing(x: torch.Tensor) -> float:
+    """Float spacing of the largest coordinate in ``x`` in its own dtype (float32 or float64)."""
+    # literals: TorchScript can neither call torch.finfo nor close over globals (EPS_FLOAT64, EPS_FLOAT32)
+    eps = 2.220446049250313e-16 if x.dtype == torch.float64 else 1.1920928955078125e-07
+    return float(x.abs().amax()) * eps
+
+
 class EmotionArtifact(nn.Module):
     """Raw gaits ``(N, T, 16, 3)`` -> (emotion probabilities ``(N, 4)``, view-group probabilities ``(N, 4)``).
 
-    Validates its input and raises a readable RuntimeError instead of failing deep inside a conv."""
+    Validates its input and raises a readable RuntimeError instead of failing deep inside a conv.
+    float32 or float64 input: each gait is first moved to its first frame's root in the input's
+    precision (the embedding's per-sample min-max makes the network blind to a constant shift), so
+    world coordinates far from the origin keep their detail when the network casts to float32."""
 
     def __init__(self, net: EmotionNet):
         super().__init__()
@@ -41,7 +64,12 @@ class EmotionArtifact(nn.Module):
             raise RuntimeError("ecn.pt needs at least one gait of at least one frame, got " + str(list(gaits.shape)))
         if not bool(torch.isfinite(gaits).all()):
             raise RuntimeError("ecn.pt: gaits contain NaN or inf coordinates; fill or drop unobserved joints first")
-        return split_probabilities(self.net(gaits.float()))
+        g = working_precision(gaits)
+        emotion, view = split_probabilities(self.net((g - g[:, :1, :1]).float()))
+        if not bool(torch.isfinite(emotion).all()) or not bool(torch.isfinite(view).all()):
+            raise RuntimeError("ecn.pt produced NaN or inf probabilities: coordinates too large for float32 "
+                               "(largest " + str(float(gaits.abs().amax())) + "); use metres or pixels")
+        return emotion, view
 
 
 def emotion_manifest(net: EmotionNet, *, fps: float | None, extra: dict | None = None) -> dict:
@@ -51,7 +79,9 @@ def emotion_manifest(net: EmotionNet, *, fps: float | None, extra: dict | None =
         "package": "ewarenet", "package_version": ewarenet.__version__, "torch_version": torch.__version__,
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "C": net.in_channels,
-        "inputs": {"gaits": {"shape": ["N", "T", NUM_JOINTS, net.in_channels], "dtype": "float32",
+        "inputs": {"gaits": {"shape": ["N", "T", NUM_JOINTS, net.in_channels], "dtype": "float32 or float64",
+                             "precision": "each gait is moved to its first root in the input's precision, then "
+                                          "cast to float32: float64 keeps world coordinates far from the origin",
                              "layout": "batch, frames, joints (canonical order), " + (
                                  "xyz; y up" if net.in_channels == 3 else "image x, y (y down)"),
                              "frames": "any T >= 1; looped (shorter) or centre-cropped (longer) to gait_length"}},
@@ -102,6 +132,14 @@ class IntentArtifact(nn.Module):
     probabilities) when there is one for these coordinates, the forecaster's coordinate frame, its
     normalisation and its decoding. Without an emotion network (``emotion_net=None``, e.g. 2D data)
     emotion and view are uniform and the forecaster gets a uniform emotion.
+
+    Precision: float64 gaits give a float64 future, any other dtype a float32 one. The origin of the
+    forecaster's frame (the last observed root) is found and subtracted in the input's precision and
+    added back to the future in it; only the relative coordinates are cast to float32 for the
+    networks, so a walker 10^6 m from the world origin is forecast as well as one at the origin
+    (pass float64 there: float32 itself resolves 10^6 m only to 6 cm). Input whose float spacing is
+    coarser than 1 % of the trained coordinates' spread (e.g. float32 beyond a few km, float64 near
+    10^13 m), and a non-finite result, are errors, not silent garbage.
     """
 
     def __init__(self, forecaster: nn.Module, norm_mean: torch.Tensor, norm_std: torch.Tensor, *,
@@ -112,6 +150,7 @@ class IntentArtifact(nn.Module):
         self.forecaster = forecaster
         self.register_buffer("norm_mean", norm_mean.detach().clone().float())
         self.register_buffer("norm_std", norm_std.detach().clone().float())
+        self.resolution = RESOLUTION_SHARE * float(norm_std.float().mean())
         self.obs_frames, self.channels = int(obs_frames), int(channels)
         self.coords = coords
         self.has_ecn = emotion_net is not None
@@ -142,27 +181,58 @@ class IntentArtifact(nn.Module):
         if self.coords != "global" and not bool(m[:, :, 0].any(1).all()):
             raise RuntimeError("a pedestrian's root (joint 0) is unobserved in every frame; the forecaster's "
                                "coordinates are relative to it")
+        self._check_resolution(self._observed(working_precision(gaits), m), "the observed gaits",
+                               "subtract a local origin first" if gaits.dtype == torch.float64
+                               else "pass float64 gaits (or subtract a local origin first)")
         return m
 
-    def predict(self, gaits: torch.Tensor, m: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
-        g = torch.where(m.unsqueeze(-1), gaits, torch.zeros_like(gaits)).float()
-        origin = torch.zeros_like(g[:, :1, :1])
+    def _check_resolution(self, x: torch.Tensor, what: str, fix: str) -> None:
+        """Refuse coordinates too large for their precision: past this they round to meaningless values."""
+        step = spacing(x)
+        if step > self.resolution:
+            raise RuntimeError(what + " reach |x| = " + str(float(x.abs().amax())) + ", where "
+                               + ("float64" if x.dtype == torch.float64 else "float32") + " resolves coordinates "
+                               "only to " + str(step) + "; this model needs " + str(self.resolution)
+                               + " (1 % of its training coordinates' spread): " + fix)
+
+    @staticmethod
+    def _observed(gaits: torch.Tensor, m: torch.Tensor) -> torch.Tensor:
+        return torch.where(m.unsqueeze(-1), gaits, torch.zeros_like(gaits))
+
+    def _origins(self, g: torch.Tensor, m: torch.Tensor) -> Tuple[torch.Tensor, torch.Tensor]:
+        """(origin subtracted from the input, origin added to the output), in the input's precision."""
         last_root = last_observed(g[:, :, :1], m[:, :, :1]).unsqueeze(1)        # (N, 1, 1, C)
         if self.coords == "last_frame":      # the root where it was last seen, as the training windows
-            origin = last_root
-        elif self.coords == "root_relative":  # per frame where seen, else where last seen (as training)
-            origin = torch.where(m[:, :, :1].unsqueeze(-1), g[:, :, :1], last_root)
-        x = (g - origin - self.norm_mean) / self.norm_std
+            return last_root, last_root
+        if self.coords == "root_relative":   # per frame where seen, else where last seen (as training);
+            # pose only, so the future is placed at the last observed root
+            return torch.where(m[:, :, :1].unsqueeze(-1), g[:, :, :1], last_root), last_root
+        zero = torch.zeros_like(last_root)
+        return zero, zero
+
+    def predict(self, gaits: torch.Tensor, m: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
+        g = self._observed(working_precision(gaits), m)
+        origin_in, origin_out = self._origins(g, m)
+        rel = g - origin_in                     # exact enough in the input's precision ...
+        if self.coords == "global":             # ... the network sees the coordinates themselves
+            self._check_resolution(rel.float(), "the coordinates the forecaster sees (coords=global: the input "
+                                   "itself, in float32)", "subtract a local origin first")
+        x = (rel.float() - self.norm_mean) / self.norm_std
         y = self.forecaster(x, m, emotion) * self.norm_std + self.norm_mean
-        if self.coords == "root_relative":   # pose only: placed at the last observed root
-            return y + last_root
-        return y + origin
+        future = y.to(g.dtype) + origin_out     # ... and the origin comes back in it
+        if not bool(torch.isfinite(future).all()):
+            raise RuntimeError("the forecaster produced NaN or inf (largest input coordinate "
+                               + str(float(g.abs().amax())) + "); check the input's units and scale")
+        return future
 
     def forward(self, gaits: torch.Tensor, mask: Optional[torch.Tensor] = None
                 ) -> Tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         m = self._check(gaits, mask)
-        filled = fill_unobserved(torch.where(m.unsqueeze(-1), gaits, torch.zeros_like(gaits)).float(), m)
-        emotion, view = self.emotion_net(filled)
+        g = self._observed(working_precision(gaits), m)
+        last_root = last_observed(g[:, :, :1], m[:, :, :1]).unsqueeze(1)
+        # the emotion network is blind to a constant shift (its embedding's per-sample min-max), so it
+        # gets the gaits relative to the last observed root, subtracted before the cast to float32
+        emotion, view = self.emotion_net(fill_unobserved(g - last_root, m).float())
         return emotion, view, self.predict(gaits, m, emotion)
 
 
@@ -191,11 +261,25 @@ class NoEmotion(nn.Module):
         return u, u
 
 
+def precision_contract(resolution: float, coords: str) -> dict:
+    """The manifest's account of what IntentArtifact does with the input's dtype (see its docstring)."""
+    bound64 = resolution / (EPS_FLOAT32 if coords == "global" else EPS_FLOAT64)
+    return {"future_dtype": "float64 for float64 gaits, else float32",
+            "origin": "found, subtracted and added back in the input's precision; the networks see float32 "
+                      "coordinates relative to it" + (" (coords=global: the coordinates themselves)"
+                                                      if coords == "global" else ""),
+            "resolution": resolution,
+            "max_abs_coordinate": {"float32": resolution / EPS_FLOAT32, "float64": bound64},
+            "errors": "coordinates whose float spacing exceeds the resolution (1 % of the mean position_std), "
+                      "NaN or inf in observed joints, and a NaN or inf future raise RuntimeError"}
+
+
 def intent_manifest(*, name: str, obs_frames: int, pred_frames: int, channels: int, fps: float, coords: str,
-                    stats: dict, has_ecn: bool, extra: dict | None = None) -> dict:
+                    stats: dict, has_ecn: bool, resolution: float, extra: dict | None = None) -> dict:
     unit = "metres, y up" if channels == 3 else "image pixels, y down"
-    inputs = {"gaits": {"shape": ["N", obs_frames, NUM_JOINTS, channels], "dtype": "float32", "units": unit,
-                        "layout": "batch, frames (oldest first), joints (canonical order), coordinates"},
+    inputs = {"gaits": {"shape": ["N", obs_frames, NUM_JOINTS, channels], "dtype": "float32 or float64",
+                        "units": unit, "layout": "batch, frames (oldest first), joints (canonical order), coordinates",
+                        "precision": precision_contract(resolution, coords)},
               "mask": {"shape": ["N", obs_frames, NUM_JOINTS], "dtype": "bool", "optional": True,
                        "meaning": "True where observed; unobserved joints may hold anything"}}
     if name == "forecaster":
@@ -225,7 +309,7 @@ def export_intent(task, out_dir: str | Path, *, coords: str, fps: float, stats: 
     intent = IntentArtifact(task.model.cpu().eval(), task.norm_mean.cpu(), task.norm_std.cpu(),
                             obs_frames=hp.obs_frames, channels=hp.channels, coords=coords, emotion_net=emotion_net)
     common = dict(obs_frames=hp.obs_frames, pred_frames=hp.pred_frames, channels=hp.channels, fps=fps,
-                  coords=coords, stats=stats, has_ecn=intent.has_ecn, extra={"model": dict(hp.model), **(extra or {})})
+                  coords=coords, stats=stats, has_ecn=intent.has_ecn, resolution=intent.resolution, extra={"model": dict(hp.model), **(extra or {})})
     return {"forecaster": save_artifact(ForecasterArtifact(intent), intent_manifest(name="forecaster", **common),
                                         out_dir, "forecaster"),
             "intent": save_artifact(intent, intent_manifest(name="intent", **common), out_dir, "intent")}
