@@ -1,11 +1,15 @@
 """Gait-to-image throughput and Emotion Context Network latency on this machine.
 
-    python benchmarks/bench_emotion.py [--repeats 20]
+    python benchmarks/bench_emotion.py [--repeats 20] [--batch 256] [--quick]
 
-Prints gaits/s for the embedding (75 frames -> 244 x 244 and -> the CPU size 32 x 32; the torch
-path used everywhere, and the OpenCV reference one gait at a time) and the ECN forward latency per
+Prints gaits/s for the embedding (75 frames -> 244 x 244 and -> the CPU size 32 x 32): the torch
+path used everywhere (training, evaluation and the exported model, batched), the same with
+F.interpolate, and the OpenCV reference one gait at a time, both writing into the same reused
+output (cache-resident, as a loop over gaits gets it) and stacked into a fresh batch (what a data
+pipeline would have to hand the network, like the torch column). Then the ECN forward latency per
 image (median, eager, inference mode) for the paper-size and the CPU-size network. A benchmark,
-not a test: numbers depend on the machine, so they are printed, never asserted.
+not a test: numbers depend on the machine, so they are printed, never asserted. ``--quick``: one
+repeat, batches of 4 (for the test that keeps every benchmark running; its numbers mean nothing).
 """
 from __future__ import annotations
 
@@ -19,6 +23,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from ewarenet.embedding import gait_to_image, gait_to_image_cv2  # noqa: E402
@@ -27,7 +32,7 @@ from ewarenet.models.ecn import ECN, ECNConfig  # noqa: E402
 CPU_NET = dict(image_size=[32, 32], channels=[8, 16, 8], padding=1, head="pooled")   # conf/model/ecn_cpu.yaml
 
 
-def timed(fn, repeats: int, warmup: int = 2) -> float:
+def timed(fn, repeats: int, warmup: int) -> float:
     for _ in range(warmup):
         fn()
     times = []
@@ -50,34 +55,40 @@ def _interpolate_embedding(gaits: torch.Tensor, size) -> torch.Tensor:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20)
+    ap.add_argument("--batch", type=int, default=256, help="gaits per embedding batch")
+    ap.add_argument("--quick", action="store_true", help="smallest settings (a smoke run; numbers mean nothing)")
     args = ap.parse_args()
+    repeats, batch, ecn_batch, warmup = (1, 4, 2, 1) if args.quick else (args.repeats, args.batch, 64, 2)
+    few = 1 if args.quick else max(3, repeats // 4)
     torch.manual_seed(0)
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"torch {torch.__version__} ({torch.get_num_threads()} threads)")
-    gaits = torch.randn(256, 75, 16, 3)
-    one = gaits[0].numpy()
-    print("\ngait -> image (75 frames)")
-    print(f"{'size':>10} {'ours, batch 256':>16} {'F.interpolate, batch 256':>25} {'OpenCV, one by one':>19}  (gaits/s)")
+    gaits = torch.randn(batch, 75, 16, 3)
+    arrays = list(gaits.numpy())
+    print(f"\ngait -> image (75 frames), gaits/s; batches of {batch}")
+    print(f"{'size':>10} {'ours, batched':>14} {'F.interpolate':>14} {'OpenCV, one by one':>19} "
+          f"{'OpenCV, stacked':>16}")
     for size in ([244, 244], [32, 32]):
         with torch.inference_mode():
-            t_batch = timed(lambda: gait_to_image(gaits, size), max(3, args.repeats // 4))
-            t_interp = timed(lambda: _interpolate_embedding(gaits, size), max(3, args.repeats // 4))
-        t_cv = timed(lambda: gait_to_image_cv2(one, size), args.repeats * 5)
-        print(f"{size[0]:>4} x {size[1]:<4} {len(gaits) / t_batch:>16,.0f} {len(gaits) / t_interp:>25,.0f} "
-              f"{1 / t_cv:>19,.0f}")
+            t_batch = timed(lambda: gait_to_image(gaits, size), few, warmup)
+            t_interp = timed(lambda: _interpolate_embedding(gaits, size), few, warmup)
+        t_cv = timed(lambda: gait_to_image_cv2(arrays[0], size), repeats * 5, warmup)
+        t_stack = timed(lambda: np.stack([gait_to_image_cv2(g, size) for g in arrays]), few, warmup)
+        print(f"{size[0]:>4} x {size[1]:<4} {batch / t_batch:>14,.0f} {batch / t_interp:>14,.0f} "
+              f"{1 / t_cv:>19,.0f} {batch / t_stack:>16,.0f}")
 
-    print("\nECN forward latency per image (median, eager, inference mode)")
-    print(f"{'network':>22} {'params':>9} {'batch 1 (ms)':>13} {'batch 64 (ms/img)':>18}")
+    print(f"\nECN forward latency per image (median, eager, inference mode)")
+    print(f"{'network':>22} {'params':>9} {'batch 1 (ms)':>13} {f'batch {ecn_batch} (ms/img)':>18}")
     for name, kw in (("paper 244 x 244", {}), ("cpu 32 x 32", CPU_NET)):
         cfg = ECNConfig(**kw)
         net = ECN(cfg).eval()
         n_params = sum(p.numel() for p in net.parameters())
         h, w = cfg.image_size
-        x1, x64 = torch.rand(1, 3, h, w) * 255, torch.rand(64, 3, h, w) * 255
+        x1, xb = torch.rand(1, 3, h, w) * 255, torch.rand(ecn_batch, 3, h, w) * 255
         with torch.inference_mode():
-            t1 = timed(lambda: net(x1), args.repeats)
-            t64 = timed(lambda: net(x64), max(3, args.repeats // 5 if h > 100 else args.repeats))
-        print(f"{name:>22} {n_params:>9,} {1000 * t1:>13.2f} {1000 * t64 / 64:>18.2f}")
+            t1 = timed(lambda: net(x1), repeats, warmup)
+            tb = timed(lambda: net(xb), 1 if args.quick else max(3, repeats // 5 if h > 100 else repeats), warmup)
+        print(f"{name:>22} {n_params:>9,} {1000 * t1:>13.2f} {1000 * tb / ecn_batch:>18.2f}")
 
 
 if __name__ == "__main__":

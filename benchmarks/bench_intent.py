@@ -1,13 +1,16 @@
 """Latency of the intent model (``intent.pt``) on this machine.
 
-    python benchmarks/bench_intent.py [--repeats 30] [--artifact path/to/intent.pt]
+    python benchmarks/bench_intent.py [--repeats 30] [--artifact path/to/intent.pt] [--quick]
 
 For N = 1, 10 and 50 pedestrians: median and p90 latency of the whole intent model (emotion
 network + forecaster, 30 observed -> 30 future frames at the CPU default sizes from conf/), eager
 vs TorchScript; and, for the autoregressive decoder, encoding once with cached keys/values vs
 re-running the encoder and the decoder prefix at every step (the Trajectory Transformer's way),
 as a ratio measured in the same run. Latency does not depend on the weights, so untrained models
-of the configured sizes are timed unless --artifact is given. Printed, never asserted.
+of the configured sizes are timed unless --artifact is given. The models are built from the
+composed conf/train.yaml (defaults, as ``python train.py`` builds them), so the benchmark times
+what training trains. Printed, never asserted. ``--quick``: one repeat, N = 2 (for the test
+that keeps every benchmark running; its numbers mean nothing).
 """
 from __future__ import annotations
 
@@ -23,15 +26,15 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
+from hydra import compose, initialize_config_dir  # noqa: E402
+from hydra.utils import instantiate  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
 
-from ewarenet.export import EmotionArtifact, IntentArtifact  # noqa: E402
-from ewarenet.models.ecn import ECNConfig, EmotionNet  # noqa: E402
-from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig  # noqa: E402
+from ewarenet.export import EmotionArtifact, IntentArtifact, load_artifact  # noqa: E402
 
 
-def percentiles(fn, repeats: int) -> tuple[float, float]:
-    for _ in range(3):
+def percentiles(fn, repeats: int, warmup: int = 3) -> tuple[float, float]:
+    for _ in range(warmup):
         fn()
     ts = []
     for _ in range(repeats):
@@ -41,16 +44,24 @@ def percentiles(fn, repeats: int) -> tuple[float, float]:
     return float(np.median(ts) * 1000), float(np.percentile(ts, 90) * 1000)
 
 
+def composed(overrides: list[str]):
+    """conf/train.yaml composed as ``python train.py <overrides>`` composes it."""
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        return compose("train", overrides=overrides)
+
+
 def build(decoding: str) -> IntentArtifact:
-    net = OmegaConf.load(ROOT / "conf/model/ecn_cpu.yaml").net
-    net.gait_length = 75
-    ecn = EmotionArtifact(EmotionNet(ECNConfig(**OmegaConf.to_container(net))))
-    spec = OmegaConf.to_container(OmegaConf.load(ROOT / "conf/model/transformer.yaml").model)
-    spec.pop("name")
-    spec["decoding"] = decoding
-    f = EmotionForecaster(ForecasterConfig(obs_frames=30, pred_frames=30, **spec))
+    """The default pipeline's models, untrained: the forecaster and stage 1's emotion network (the
+    ecn block of train.yaml in place of data and model, as train.py's emotion stage runs it)."""
+    cfg = composed([f"model.model.decoding={decoding}"])
+    stage1 = OmegaConf.create(OmegaConf.to_container(cfg, resolve=False))
+    stage1.data, stage1.model = cfg.ecn.data, cfg.ecn.model
+    ecn = EmotionArtifact(instantiate(stage1.model).net)
+    task = instantiate(cfg.model)
+    f = task.model
     torch.nn.init.normal_(f.head.weight, std=0.02)      # a zero head would make every step identical
-    return IntentArtifact(f, torch.zeros(16, 3), torch.ones(16, 3), obs_frames=30, channels=3,
+    hp = task.hparams
+    return IntentArtifact(f, task.norm_mean, task.norm_std, obs_frames=hp.obs_frames, channels=hp.channels,
                           coords="last_frame", emotion_net=ecn).eval()
 
 
@@ -58,33 +69,40 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=30)
     ap.add_argument("--artifact", type=str, default=None, help="time this intent.pt as well")
+    ap.add_argument("--quick", action="store_true", help="smallest settings (a smoke run; numbers mean nothing)")
     args = ap.parse_args()
+    sizes, big, warmup = ((2,), 2, 1) if args.quick else ((1, 10, 50), 50, 3)
+    repeats = 1 if args.quick else args.repeats
+    few = 1 if args.quick else max(5, repeats // 3)
     torch.manual_seed(0)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__} "
           f"({torch.get_num_threads()} threads)")
     models = {d: build(d) for d in ("parallel", "autoregressive")}
+    t_obs, c = models["parallel"].obs_frames, models["parallel"].channels
     n_params = sum(p.numel() for p in models["parallel"].forecaster.parameters())
     n_ecn = sum(p.numel() for p in models["parallel"].emotion_net.parameters())
-    print(f"forecaster {n_params:,} parameters, emotion network {n_ecn:,}; 30 observed -> 30 future frames\n")
+    t_pred = models["parallel"].forecaster.pred_frames
+    print(f"forecaster {n_params:,} parameters, emotion network {n_ecn:,}; {t_obs} observed -> {t_pred} future frames\n")
     print(f"{'decoding':>15} {'N':>3} {'eager med/p90 (ms)':>20} {'scripted med/p90 (ms)':>23}")
     with torch.inference_mode():
         for name, m in models.items():
             s = torch.jit.script(m)
-            for n in (1, 10, 50):
-                x = torch.randn(n, 30, 16, 3)
-                em, ep = percentiles(lambda: m(x), args.repeats)
-                sm, sp = percentiles(lambda: s(x), args.repeats)
+            for n in sizes:
+                x = torch.randn(n, t_obs, 16, c)
+                em, ep = percentiles(lambda: m(x), repeats, warmup)
+                sm, sp = percentiles(lambda: s(x), repeats, warmup)
                 print(f"{name:>15} {n:>3} {em:>10.1f} / {ep:<8.1f} {sm:>11.1f} / {sp:<8.1f}")
         ar = models["autoregressive"].forecaster
-        x, mask, e = torch.randn(50, 30, 16, 3), torch.ones(50, 30, 16, dtype=torch.bool), torch.full((50, 4), 0.25)
-        cached, _ = percentiles(lambda: ar(x, mask, e), max(5, args.repeats // 3))
-        reenc, _ = percentiles(lambda: ar.generate_reencoding(x, mask, e), max(5, args.repeats // 3))
-        print(f"\nautoregressive forecaster alone, N = 50: encode once + KV cache {cached:.1f} ms, "
+        x, mask, e = torch.randn(big, t_obs, 16, c), torch.ones(big, t_obs, 16, dtype=torch.bool), torch.full((big, 4), 0.25)
+        cached, _ = percentiles(lambda: ar(x, mask, e), few, warmup)
+        reenc, _ = percentiles(lambda: ar.generate_reencoding(x, mask, e), few, warmup)
+        print(f"\nautoregressive forecaster alone, N = {big}: encode once + KV cache {cached:.1f} ms, "
               f"re-encode every step {reenc:.1f} ms: {reenc / cached:.1f}x")
         if args.artifact:
-            a = torch.jit.load(args.artifact)
-            for n in (1, 10, 50):
-                med, p90 = percentiles(lambda: a(torch.randn(n, 30, 16, 3)), args.repeats)
+            a, manifest = load_artifact(args.artifact)
+            shape = (manifest.get("T_obs", t_obs), 16, manifest.get("C", c))
+            for n in sizes:
+                med, p90 = percentiles(lambda: a(torch.randn(n, *shape)), repeats, warmup)
                 print(f"{args.artifact}: N = {n}: {med:.1f} / {p90:.1f} ms")
 
 

@@ -1,13 +1,14 @@
 """NTU RGB+D ``.skeleton`` reader throughput on this machine.
 
-    python benchmarks/bench_readers_ntu.py [--files 200] [--frames 100] [--bodies 2] [--workers 2]
+    python benchmarks/bench_readers_ntu.py [--files 200] [--frames 100] [--bodies 2] [--workers 2] [--quick]
 
 Writes realistic-size A059/A060-like files (``--frames`` frames of ``--bodies`` walkers, Kinect's
 number formatting) to a temporary folder, then prints frames/s for ``parse_skeleton`` and
 ``read_ntu_file`` (serial, best of ``--repeats``), for ``read_ntu_dir`` with 1 and ``--workers``
 processes, and the time of a cold and a second, cached ``read_ntu_dir`` call. A naive
 split-and-float parser is timed on the same files for scale. A benchmark, not a test: numbers
-depend on the machine, so they are printed, never asserted.
+depend on the machine, so they are printed, never asserted. ``--quick``: 4 files of 20 frames, one
+repeat (for the test that keeps every benchmark running; its numbers mean nothing).
 """
 from __future__ import annotations
 
@@ -100,7 +101,10 @@ def main() -> None:
     ap.add_argument("--bodies", type=int, default=2)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="smallest settings (a smoke run; numbers mean nothing)")
     args = ap.parse_args()
+    if args.quick:
+        args.files, args.frames, args.repeats = 4, 20, 1
 
     print(f"machine: {cpu_name()}, {os.cpu_count()} cores, {platform.system()} {platform.release()}; "
           f"python {platform.python_version()}, numpy {np.__version__}")
@@ -142,7 +146,7 @@ def main() -> None:
         second = read_ntu_dir(Path(tmp), workers=args.workers, cache_dir=cache, **kw)
         warm = time.perf_counter() - t
         assert len(first.records) == len(second.records)
-        size = sum(p.stat().st_size for p in cache.glob("*.pkl")) / 1e6
+        size = sum(p.stat().st_size for p in cache.rglob("*") if p.is_file()) / 1e6   # whatever its format
         print(f"read_ntu_dir with cache_dir (workers={args.workers}): first call {cold * 1e3:.0f} ms "
               f"(parse + write a {size:.1f} MB cache), second call {warm * 1e3:.0f} ms "
               f"({len(second.records)} records from the cache)")

@@ -1,12 +1,13 @@
 """PoseTrack reader throughput on this machine.
 
-    python benchmarks/bench_readers_posetrack.py [--videos 100] [--tracks 10] [--repeats 3]
+    python benchmarks/bench_readers_posetrack.py [--videos 100] [--tracks 10] [--repeats 3] [--quick]
 
 Writes PoseTrack18-style JSON (one file per video: every frame in images[], ~10 tracks per video
 of 30-150 consecutive annotated frames, ears never annotated, ~15% other joints occluded) to a
 temporary folder, then prints the parse throughput of ``read_posetrack_dir`` in annotated
 person-frames per second (one annotation = one person in one frame), serial and with 2 workers,
-and the time of a second ``read_posetrack_dir`` call served from its cache. Printed, not asserted.
+and the time of a second ``read_posetrack_dir`` call served from its cache. Printed, not asserted. ``--quick``: 3 videos of 2 tracks, one repeat (for the
+test that keeps every benchmark running; its numbers mean nothing).
 """
 from __future__ import annotations
 
@@ -85,7 +86,10 @@ def main() -> None:
     ap.add_argument("--videos", type=int, default=100)
     ap.add_argument("--tracks", type=int, default=10)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="smallest settings (a smoke run; numbers mean nothing)")
     args = ap.parse_args()
+    if args.quick:
+        args.videos, args.tracks, args.repeats = 3, 2, 1
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"python {platform.python_version()}, numpy {np.__version__}")
     rng = np.random.default_rng(0)
