@@ -15,6 +15,14 @@ Two steps come before that, here so that every caller does them identically:
 
 The torch path is the implementation; ``gait_to_image_cv2`` is the OpenCV/numpy reference
 (ProxEmo's own pipeline), kept so a test holds the two equal.
+
+Training embeds inside the model too (``EmotionNet.forward``, the module ``ecn.pt`` exports), not
+in the data pipeline: no stage outside the exported network computes the embedding, so training
+and deployment share one implementation. OpenCV one gait at a time looks faster
+(``benchmarks/bench_emotion.py``), but only because each image reuses the same cache-resident
+memory; stacked into a batch, the form the network needs, it is no faster than the batched torch
+path at 244 x 244 and slower at 32 x 32, so moving the embedding into the data pipeline would buy
+no speed and a second code path.
 """
 from __future__ import annotations
 
