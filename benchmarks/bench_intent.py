@@ -82,7 +82,8 @@ def main() -> None:
     n_params = sum(p.numel() for p in models["parallel"].forecaster.parameters())
     n_ecn = sum(p.numel() for p in models["parallel"].emotion_net.parameters())
     t_pred = models["parallel"].forecaster.pred_frames
-    print(f"forecaster {n_params:,} parameters, emotion network {n_ecn:,}; {t_obs} observed -> {t_pred} future frames\n")
+    print(f"forecaster {n_params:,} parameters, emotion network {n_ecn:,}; "
+          f"{t_obs} observed -> {t_pred} future frames\n")
     print(f"{'decoding':>15} {'N':>3} {'eager med/p90 (ms)':>20} {'scripted med/p90 (ms)':>23}")
     with torch.inference_mode():
         for name, m in models.items():
@@ -93,7 +94,8 @@ def main() -> None:
                 sm, sp = percentiles(lambda: s(x), repeats, warmup)
                 print(f"{name:>15} {n:>3} {em:>10.1f} / {ep:<8.1f} {sm:>11.1f} / {sp:<8.1f}")
         ar = models["autoregressive"].forecaster
-        x, mask, e = torch.randn(big, t_obs, 16, c), torch.ones(big, t_obs, 16, dtype=torch.bool), torch.full((big, 4), 0.25)
+        x, e = torch.randn(big, t_obs, 16, c), torch.full((big, 4), 0.25)
+        mask = torch.ones(big, t_obs, 16, dtype=torch.bool)
         cached, _ = percentiles(lambda: ar(x, mask, e), few, warmup)
         reenc, _ = percentiles(lambda: ar.generate_reencoding(x, mask, e), few, warmup)
         print(f"\nautoregressive forecaster alone, N = {big}: encode once + KV cache {cached:.1f} ms, "

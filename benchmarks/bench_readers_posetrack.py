@@ -6,8 +6,9 @@ Writes PoseTrack18-style JSON (one file per video: every frame in images[], ~10 
 of 30-150 consecutive annotated frames, ears never annotated, ~15% other joints occluded) to a
 temporary folder, then prints the parse throughput of ``read_posetrack_dir`` in annotated
 person-frames per second (one annotation = one person in one frame), serial and with 2 workers,
-and the time of a second ``read_posetrack_dir`` call served from its cache. Printed, not asserted. ``--quick``: 3 videos of 2 tracks, one repeat (for the
-test that keeps every benchmark running; its numbers mean nothing).
+and the time of a second ``read_posetrack_dir`` call served from its cache. Printed, not asserted.
+``--quick``: 3 videos of 2 tracks, one repeat (for the test that keeps every benchmark running;
+its numbers mean nothing).
 """
 from __future__ import annotations
 

@@ -20,9 +20,9 @@ Training embeds inside the model too (``EmotionNet.forward``, the module ``ecn.p
 in the data pipeline: no stage outside the exported network computes the embedding, so training
 and deployment share one implementation. OpenCV one gait at a time looks faster
 (``benchmarks/bench_emotion.py``), but only because each image reuses the same cache-resident
-memory; stacked into a batch, the form the network needs, it is no faster than the batched torch
-path at 244 x 244 and slower at 32 x 32, so moving the embedding into the data pipeline would buy
-no speed and a second code path.
+memory; stacked into a batch, the form the network needs, it is about as fast as the batched torch
+path at 244 x 244 and several times slower at 32 x 32, so moving the embedding into the data
+pipeline would buy no speed and cost a second code path.
 """
 from __future__ import annotations
 
