@@ -1,0 +1,20 @@
+"""The consumer contract: what a user of the exported artifacts imports (a navigation module, a
+robot's ROS node), without the training package. numpy and the standard library only; torch or
+onnxruntime are imported by ``load`` when it reads a ``.pt`` or an ``.onnx``.
+
+- ``layouts``: skeleton layouts by name (``LAYOUTS``: canonical16, ntu25, coco17, mediapipe33) and
+  ``to_canonical(points, mask, layout)``, their name-to-name maps onto the canonical 16 joints;
+- ``manifest``: the artifacts' manifest schema (``MANIFEST_FORMAT``), ``validate_manifest``;
+- ``resample``: gaits to an artifact's frame rate, as training resampled them;
+- ``loader``: ``load(path)`` -> an ``Artifact`` with ``.manifest`` and ``predict`` (numpy in and out).
+"""
+from ewarenet.contract.layouts import (CANONICAL16, CANONICAL_JOINTS, CANONICAL_PARENTS, COCO17, LAYOUTS,
+                                       MEDIAPIPE33, NTU25, First, Layout, Mean, get_layout, to_canonical)
+from ewarenet.contract.loader import Artifact, load
+from ewarenet.contract.manifest import (MANIFEST_FORMAT, SCHEMA, parse_manifest, require, validate_index,
+                                        validate_manifest)
+from ewarenet.contract.resample import resample
+
+__all__ = ["CANONICAL16", "CANONICAL_JOINTS", "CANONICAL_PARENTS", "COCO17", "LAYOUTS", "MEDIAPIPE33", "NTU25",
+           "First", "Layout", "Mean", "get_layout", "to_canonical", "Artifact", "load", "MANIFEST_FORMAT",
+           "SCHEMA", "parse_manifest", "require", "validate_index", "validate_manifest", "resample"]

@@ -1,0 +1,146 @@
+"""Loading and running an exported artifact: numpy in, numpy out.
+
+``load(path)`` reads ``ecn.pt`` / ``forecaster.pt`` / ``intent.pt`` with ``torch.jit.load`` or an
+``.onnx`` with ONNX Runtime. Torch and onnxruntime are imported here, inside the functions, only
+when such a file is loaded: importing ``ewarenet.contract`` needs numpy alone.
+
+    art = load("outputs/<run>/export/intent.pt", expect={"C": 3})
+    gaits, mask = resample(gaits, mask, camera_fps, art.manifest["fps"])
+    out = art.predict(gaits[:, -art.manifest["T_obs"]:], mask=mask[:, -art.manifest["T_obs"]:])
+    out["emotion_probs"], out["future"]            # names and order: art.manifest["outputs"]
+
+Inputs are named as in ``manifest["inputs"]`` (``gaits`` first, positionally or by name; the rest
+by name), cast to the manifest's ``dtype`` and checked against its ``shape`` (``"N"`` and ``"T"``
+are free sizes, the same wherever they appear). Bad input raises ValueError naming the file and
+the input; the artifact's own checks (NaN in observed joints, ...) come back as ValueError too.
+
+ONNX: the manifest is the model's metadata property ``manifest.json``. An ONNX graph has no
+optional inputs, so an input the manifest calls optional (``mask``) must still be passed when the
+graph declares it.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ewarenet.contract.manifest import parse_manifest, require
+
+MANIFEST_KEY = "manifest.json"   # the .pt's extra file and the .onnx's metadata property
+
+
+class Artifact:
+    """A loaded artifact: ``manifest`` (validated), ``predict(gaits, **inputs) -> {name: array}``
+    and ``__call__`` (the same outputs as a tuple, in the manifest's order)."""
+
+    def __init__(self, path: Path, manifest: dict, run):
+        self.path, self.manifest, self._run = path, manifest, run
+        self.input_names = list(manifest["inputs"])
+        self.output_names = [o["name"] for o in manifest["outputs"]]
+
+    def __repr__(self) -> str:
+        return f"Artifact({str(self.path)!r}, {self.manifest['artifact']}, inputs={self.input_names})"
+
+    def __call__(self, gaits, **inputs) -> tuple[np.ndarray, ...]:
+        return tuple(self.predict(gaits, **inputs).values())
+
+    def predict(self, gaits, **inputs) -> dict[str, np.ndarray]:
+        feed = self._feed({"gaits": gaits, **inputs})
+        try:
+            outputs = self._run(feed)
+        except Exception as ex:     # the artifact's own input checks, stated in the consumer's terms
+            lines = [s for s in str(ex).strip().splitlines() if s.strip()]
+            raise ValueError(f"{self.path.name}: {lines[-1].split('Error: ', 1)[-1] if lines else ex!r}") from ex
+        if len(outputs) != len(self.output_names):
+            raise ValueError(f"{self.path.name}: returned {len(outputs)} outputs, its manifest lists "
+                             f"{self.output_names}")
+        return dict(zip(self.output_names, outputs))
+
+    def _feed(self, given: dict) -> dict[str, np.ndarray]:
+        specs = self.manifest["inputs"]
+        unknown = [k for k in given if k not in specs]
+        missing = [k for k, s in specs.items() if k not in given and not s.get("optional", False)]
+        if unknown or missing:
+            raise ValueError(f"{self.path.name} takes inputs {self.input_names} (optional: "
+                             f"{[k for k, s in specs.items() if s.get('optional')]}); unknown {unknown}, "
+                             f"missing {missing}")
+        sizes: dict[str, int] = {}
+        feed = {}
+        for name, value in given.items():
+            if value is None:
+                continue
+            arr = np.ascontiguousarray(value, dtype=specs[name].get("dtype", "float32"))
+            shape = specs[name].get("shape")
+            if shape is not None and not _fits(arr.shape, shape, sizes):
+                raise ValueError(f"{self.path.name}: input {name!r} must have shape {shape} "
+                                 f"({', '.join(f'{k} = {v}' for k, v in sizes.items()) or 'free sizes named'}), "
+                                 f"got {list(arr.shape)}")
+            feed[name] = arr
+        return feed
+
+
+def _fits(actual: tuple, spec: list, sizes: dict) -> bool:
+    """Fixed sizes must match; named sizes ("N") must agree across inputs (bound in ``sizes``)."""
+    if len(actual) != len(spec):
+        return False
+    for a, s in zip(actual, spec):
+        if isinstance(s, str):
+            if sizes.setdefault(s, a) != a:
+                return False
+        elif a != s:
+            return False
+    return True
+
+
+def load(path: str | Path, *, expect: dict | None = None, providers: list[str] | None = None) -> Artifact:
+    """Load an artifact and validate its manifest; ``expect`` (e.g. ``{"C": 3, "T_obs": 30}``)
+    fails naming the first field where the artifact does not fit its consumer. ``providers``:
+    ONNX Runtime execution providers (default: CPU)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no artifact at {path}")
+    if path.suffix == ".pt":
+        text, run = _torchscript(path)
+    elif path.suffix == ".onnx":
+        text, run = _onnx(path, providers or ["CPUExecutionProvider"])
+    else:
+        raise ValueError(f"{path}: unknown artifact type {path.suffix!r}; expected .pt (TorchScript) or .onnx")
+    manifest = parse_manifest(text, str(path))
+    require(manifest, str(path), **(expect or {}))
+    return Artifact(path, manifest, run)
+
+
+def _torchscript(path: Path):
+    try:
+        import torch
+    except ImportError:
+        raise ImportError(f"{path}: a .pt artifact needs torch (pip install torch), or load its .onnx "
+                          "with onnxruntime") from None
+    files = {MANIFEST_KEY: ""}
+    module = torch.jit.load(str(path), map_location="cpu", _extra_files=files).eval()
+
+    def run(feed: dict[str, np.ndarray]) -> list[np.ndarray]:
+        with torch.no_grad():
+            out = module(**{k: torch.from_numpy(v) for k, v in feed.items()})
+        return [t.numpy() for t in (out if isinstance(out, tuple) else (out,))]
+
+    text = files[MANIFEST_KEY]
+    return text.decode() if isinstance(text, bytes) else text, run
+
+
+def _onnx(path: Path, providers: list[str]):
+    try:
+        import onnxruntime
+    except ImportError:
+        raise ImportError(f"{path}: an .onnx artifact needs onnxruntime (pip install onnxruntime)") from None
+    session = onnxruntime.InferenceSession(str(path), providers=providers)
+    graph_inputs = [i.name for i in session.get_inputs()]
+
+    def run(feed: dict[str, np.ndarray]) -> list[np.ndarray]:
+        absent, extra = [k for k in graph_inputs if k not in feed], [k for k in feed if k not in graph_inputs]
+        if absent or extra:
+            raise ValueError(f"the ONNX graph takes exactly {graph_inputs} (ONNX has no optional inputs); "
+                             f"missing {absent}, not inputs of the graph {extra}")
+        return session.run(None, {k: feed[k] for k in graph_inputs})
+
+    return session.get_modelmeta().custom_metadata_map.get(MANIFEST_KEY, ""), run

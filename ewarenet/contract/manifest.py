@@ -1,0 +1,177 @@
+"""The artifact manifest: a versioned schema, checked on load (stdlib only).
+
+Every artifact (``ecn``, ``forecaster``, ``intent``; ``.pt`` or ``.onnx``) carries its manifest
+inside (the ``.pt``'s extra file ``manifest.json``, the ``.onnx``'s metadata property
+``manifest.json``); the export folder's ``manifest.json`` indexes them by file name.
+
+Format 1 (``MANIFEST_FORMAT``). Keys every artifact has:
+
+- ``artifact`` (str): ``ecn``, ``forecaster`` or ``intent``.
+- ``manifest_format`` (int): the format it was written in; a reader refuses a newer one.
+- ``package``, ``package_version`` (str): what wrote it (``ewarenet``, its version).
+- ``created`` (str): UTC time of the export, ISO 8601.
+- ``C`` (int): coordinates per joint: 3 (x, y, z in metres, y up) or 2 (image x, y, y down).
+- ``fps`` (number): the frame rate the artifact was trained at; resample to it
+  (``ewarenet.contract.resample``). ``ecn`` may have null (trained on gaits with no stated rate).
+- ``inputs`` (dict): input name -> {``shape`` (list; ``"N"`` / ``"T"`` are free sizes),
+  ``dtype``, ``optional``, ``layout`` / ``units`` / ``meaning`` in words}; ``gaits`` is always there.
+- ``outputs`` (list of dicts): in the order the artifact returns them, each with ``name`` and ``shape``.
+- ``skeleton`` (dict): ``joints`` (the canonical 16 names, in the order the input has them) and
+  ``parents``; map a source skeleton onto it with ``ewarenet.contract.to_canonical``.
+- ``emotions`` (list of str): the order of the emotion probabilities (happy, sad, angry, neutral).
+
+``ecn`` only: ``image_size`` (list: gait-image height, width), ``gait_length`` (int: frames a gait
+is looped or cropped to), ``center_root`` (bool: root subtracted before embedding).
+
+``forecaster`` and ``intent`` only: ``T_obs`` / ``T_pred`` (int: observed / predicted frames),
+``coords`` (str: the forecaster's frame, ``global``, ``last_frame`` or ``root_relative``; inputs
+and outputs are in the caller's coordinates either way), ``normalisation`` (dict: the training
+split's ``position_mean`` / ``position_std`` (16 x C) and ``velocity_std``, ``computed_on``).
+
+Optional (checked when present): ``torch_version`` (str), ``config_hash`` (str: the training
+run's config), ``seed`` (int), ``source_checkpoint`` (str: relative to the run directory),
+``trained_on`` (str: the dataset), ``model`` (dict: the forecasting model's config).
+
+Within a format, keys may be added (readers ignore keys they do not know); removing or retyping a
+key, or changing its meaning, makes a new ``manifest_format``.
+"""
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+
+from ewarenet.contract.layouts import CANONICAL_JOINTS, CANONICAL_PARENTS
+
+MANIFEST_FORMAT = 1
+KINDS = ("ecn", "forecaster", "intent")
+COORDS = ("global", "last_frame", "root_relative")
+
+_NUMBER = (int, float)
+_COMMON = {"artifact": str, "manifest_format": int, "package": str, "package_version": str, "created": str,
+           "C": int, "fps": _NUMBER, "inputs": dict, "outputs": list, "skeleton": dict, "emotions": list}
+_FORECAST = {**_COMMON, "T_obs": int, "T_pred": int, "coords": str, "normalisation": dict}
+# artifact kind -> required key -> accepted types (None: JSON null allowed)
+SCHEMA: dict[str, dict[str, tuple | type]] = {
+    "ecn": {**_COMMON, "fps": (*_NUMBER, None), "image_size": list, "gait_length": int, "center_root": bool},
+    "forecaster": _FORECAST,
+    "intent": _FORECAST,
+}
+OPTIONAL: dict[str, tuple | type] = {"torch_version": str, "config_hash": str, "seed": int, "source_checkpoint": str,
+                                     "trained_on": str, "model": dict}
+
+
+def _fits(value, types) -> bool:
+    types = types if isinstance(types, tuple) else (types,)
+    if value is None:
+        return None in types
+    if isinstance(value, bool):          # JSON true is not a count
+        return bool in types
+    return isinstance(value, tuple(t for t in types if t is not None))
+
+
+def _type_names(types) -> str:
+    types = types if isinstance(types, tuple) else (types,)
+    return " or ".join("null" if t is None else t.__name__ for t in types)
+
+
+def _check_keys(m: Mapping, where: str, required: Mapping, optional: Mapping, prefix: str = "") -> None:
+    for key, types in {**optional, **required}.items():
+        if key not in m:
+            if key in required:
+                raise ValueError(f"{where}: manifest has no key {prefix + key!r} ({_type_names(types)})")
+            continue
+        if not _fits(m[key], types):
+            raise ValueError(f"{where}: manifest key {prefix + key!r} must be {_type_names(types)}, "
+                             f"got {type(m[key]).__name__} {m[key]!r:.60}")
+
+
+def _fail(where: str, key: str, what: str, value) -> None:
+    raise ValueError(f"{where}: manifest key {key!r} {what}, got {value!r:.80}")
+
+
+def validate_manifest(m, where: str = "manifest") -> dict:
+    """Check an artifact's manifest against the schema; returns it unchanged.
+
+    ``where`` names the file in the messages. Raises ValueError naming the missing, mistyped or
+    out-of-range key, or saying the manifest is of a newer format than this reader knows.
+    """
+    if not isinstance(m, Mapping):
+        raise ValueError(f"{where}: the manifest must be a JSON object, got {type(m).__name__}")
+    fmt = m.get("manifest_format")
+    if _fits(fmt, int) and fmt > MANIFEST_FORMAT:
+        raise ValueError(f"{where}: manifest_format {fmt} is newer than this reader knows ({MANIFEST_FORMAT}); "
+                         "upgrade ewarenet to load this artifact")
+    _check_keys(m, where, {"artifact": str}, {})
+    kind = m["artifact"]
+    if kind not in KINDS:
+        _fail(where, "artifact", f"must be one of {', '.join(KINDS)}", kind)
+    _check_keys(m, where, SCHEMA[kind], OPTIONAL)
+    if fmt < 1:
+        _fail(where, "manifest_format", f"must be 1 to {MANIFEST_FORMAT}", fmt)
+    if m["C"] not in (2, 3):
+        _fail(where, "C", "must be 3 (x, y, z) or 2 (image x, y)", m["C"])
+    if m["fps"] is not None and not m["fps"] > 0:
+        _fail(where, "fps", "must be positive", m["fps"])
+    _check_keys(m["skeleton"], where, {"joints": list, "parents": list}, {}, "skeleton.")
+    if tuple(m["skeleton"]["joints"]) != CANONICAL_JOINTS or tuple(m["skeleton"]["parents"]) != CANONICAL_PARENTS:
+        _fail(where, "skeleton", "must be the canonical 16 joints in order (ewarenet.contract.CANONICAL16)",
+              m["skeleton"]["joints"])
+    if not all(isinstance(e, str) for e in m["emotions"]):
+        _fail(where, "emotions", "must list emotion names", m["emotions"])
+    if not isinstance(m["inputs"].get("gaits"), Mapping) or not isinstance(m["inputs"]["gaits"].get("shape"), list):
+        _fail(where, "inputs", "must describe 'gaits' with a 'shape'", m["inputs"])
+    if not all(isinstance(o, Mapping) and isinstance(o.get("name"), str) for o in m["outputs"]) or not m["outputs"]:
+        _fail(where, "outputs", "must list the outputs, each a dict with a 'name'", m["outputs"])
+    if kind != "ecn":
+        _check_forecast(m, where)
+    return m
+
+
+def _check_forecast(m: Mapping, where: str) -> None:
+    for key in ("T_obs", "T_pred"):
+        if m[key] < 1:
+            _fail(where, key, "must be at least 1 frame", m[key])
+    if m["coords"] not in COORDS:
+        _fail(where, "coords", f"must be one of {', '.join(COORDS)}", m["coords"])
+    norm = m["normalisation"]
+    _check_keys(norm, where, {"position_mean": list, "position_std": list}, {"velocity_std": list},
+                "normalisation.")
+    for key in ("position_mean", "position_std"):
+        rows = norm[key]
+        if len(rows) != len(CANONICAL_JOINTS) or not all(isinstance(r, list) and len(r) == m["C"] for r in rows):
+            _fail(where, f"normalisation.{key}", f"must be {len(CANONICAL_JOINTS)} rows of C = {m['C']} numbers",
+                  rows)
+
+
+def parse_manifest(text: str, where: str) -> dict:
+    """The JSON text stored in an artifact -> its validated manifest."""
+    if not text:
+        raise ValueError(f"{where}: no manifest.json inside; was it written by ewarenet's export?")
+    try:
+        m = json.loads(text)
+    except json.JSONDecodeError as ex:
+        raise ValueError(f"{where}: manifest.json is not valid JSON ({ex})") from None
+    return validate_manifest(m, where)
+
+
+def validate_index(index, where: str = "manifest.json") -> dict:
+    """The export folder's index ``{"intent.pt": {...}, ...}``: every entry validated, and of the
+    artifact its file name says."""
+    if not isinstance(index, Mapping):
+        raise ValueError(f"{where}: the index must be a JSON object of file name -> manifest")
+    for name, m in index.items():
+        validate_manifest(m, f"{where} [{name}]")
+        if name.rsplit(".", 1)[0] != m["artifact"]:
+            raise ValueError(f"{where} [{name}]: manifest key 'artifact' is {m['artifact']!r}, the file name says "
+                             f"{name.rsplit('.', 1)[0]!r}")
+    return dict(index)
+
+
+def require(m: Mapping, where: str = "manifest", **expected) -> None:
+    """Fail naming the field where an artifact does not fit its consumer, e.g.
+    ``require(m, path, C=3, T_obs=30)``: a ValueError for the first key that differs."""
+    for key, want in expected.items():
+        if key not in m:
+            raise ValueError(f"{where}: the consumer needs {key} = {want!r}, the manifest has no key {key!r}")
+        if m[key] != want:
+            raise ValueError(f"{where}: the consumer needs {key} = {want!r}, the artifact has {key} = {m[key]!r}")
