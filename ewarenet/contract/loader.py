@@ -49,8 +49,7 @@ class Artifact:
         try:
             outputs = self._run(feed)
         except Exception as ex:     # the artifact's own input checks, stated in the consumer's terms
-            lines = [s for s in str(ex).strip().splitlines() if s.strip()]
-            raise ValueError(f"{self.path.name}: {lines[-1].split('Error: ', 1)[-1] if lines else ex!r}") from ex
+            raise ValueError(f"{self.path.name}: {_message(ex)}") from ex
         if len(outputs) != len(self.output_names):
             raise ValueError(f"{self.path.name}: returned {len(outputs)} outputs, its manifest lists "
                              f"{self.output_names}")
@@ -77,6 +76,13 @@ class Artifact:
                                  f"got {list(arr.shape)}")
             feed[name] = arr
         return feed
+
+
+def _message(ex: Exception) -> str:
+    """The raised message without the runtime's wrapping: TorchScript's error ends with the line
+    ``builtins.RuntimeError: message``, after its own traceback."""
+    lines = [s.strip() for s in str(ex).splitlines() if s.strip()] or [repr(ex)]
+    return lines[-1].split("Error: ", 1)[-1] if lines[-1].startswith("builtins.") else lines[-1]
 
 
 def _fits(actual: tuple, spec: list, sizes: dict) -> bool:
