@@ -129,6 +129,7 @@ print(json.dumps(out))
 """
 
 
+@pytest.mark.slow
 def test_load_in_a_clean_process_without_the_training_package(export_dir, tmp_path):
     x, mask, emotion = _inputs(5, seed=1)
     np.savez(tmp_path / "case.npz", x=x, mask=mask, emotion=emotion)

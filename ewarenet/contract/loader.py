@@ -14,9 +14,10 @@ by name), cast to the manifest's ``dtype`` and checked against its ``shape`` (``
 are free sizes, the same wherever they appear). Bad input raises ValueError naming the file and
 the input; the artifact's own checks (NaN in observed joints, ...) come back as ValueError too.
 
-ONNX: the manifest is the model's metadata property ``manifest.json``. An ONNX graph has no
-optional inputs, so an input the manifest calls optional (``mask``) must still be passed when the
-graph declares it.
+ONNX (the hook for the ONNX export): the manifest is the model's metadata property
+``manifest.json`` (``onnx.helper.set_model_props``), the graph's input names are the manifest's
+input names, and its outputs come in the manifest's order. An ONNX graph has no optional inputs,
+so an input the manifest calls optional (``mask``) must still be passed where the graph has it.
 """
 from __future__ import annotations
 
