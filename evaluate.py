@@ -6,6 +6,10 @@ depends on numbers copied by hand. Runs that differ only in their seed form one 
 over seeds, with the seeds and the config hash listed; the best mean in each metric column is in
 bold. Emotion runs and forecasting runs get a table each, one section per dataset; forecasting
 runs also give ``horizon_<data>.png`` (error against horizon per method).
+
+Before scoring, a run's checkpoint, ``config.yaml``, ``split.json`` and ``metrics.json`` must carry
+one ``run_id`` (train.py writes it into each), and the split rebuilt from the config must be the
+one in ``split.json``: a checkpoint is never scored on another run's split.
 """
 from __future__ import annotations
 
@@ -22,7 +26,10 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
+from ewarenet.runs import checkpoint_run_id, register_resolvers  # noqa: E402
+
 log = logging.getLogger("evaluate")
+register_resolvers()        # ${run_tag:} in conf/evaluate.yaml's output directory
 
 # metric columns, in table order, and whether higher is better
 EMOTION_METRICS = {
@@ -84,6 +91,7 @@ def evaluate_run(run: Path, ckpt: Path | None, split: str, batch_size: int) -> d
     else:
         task = hydra.utils.get_class(cfg.model._target_).load_from_checkpoint(str(ckpt), map_location="cpu")
     datamodule.setup("test")
+    check_run_files(run, ckpt, cfg, datamodule)
     loader = datamodule.val_dataloader() if split == "val" else datamodule.test_dataloader()
     if datamodule.kind == "forecast":
         res, steps = forecast_errors(task, loader)
@@ -106,6 +114,34 @@ def evaluate_run(run: Path, ckpt: Path | None, split: str, batch_size: int) -> d
     if steps is not None:
         row["mpjpe_per_step"] = " ".join(f"{v:.5f}" for v in steps)
     return row
+
+
+def check_run_files(run: Path, ckpt: Path | None, cfg: DictConfig, datamodule) -> None:
+    """The checkpoint, config, split and metrics of ``run`` come from one run, and the split rebuilt from
+    its config (``datamodule``, set up) is the one it trained with; otherwise a ValueError names the files."""
+    split_path = run / "split.json"
+    if not split_path.is_file():
+        raise FileNotFoundError(f"{run}: no split.json, so the split this run trained on is unknown")
+    split = json.loads(split_path.read_text())
+    metrics = json.loads((run / "metrics.json").read_text())
+    ids = {run / "config.yaml": cfg.get("run_id"), split_path: split.get("run_id"),
+           run / "metrics.json": metrics.get("run_id")}
+    if ckpt is not None:
+        ids[Path(ckpt)] = checkpoint_run_id(ckpt)
+    if not any(ids.values()):
+        log.warning("%s was written before runs had a run_id: its checkpoint cannot be matched to its config", run)
+    elif len(set(ids.values())) > 1:
+        raise ValueError("these files do not come from one run: " + "; ".join(
+            f"{p} (run_id {i or 'none'})" for p, i in ids.items()) + ". Evaluate each checkpoint with its own "
+            "run directory; a directory that two runs wrote into cannot be evaluated - train it again")
+    differ = {part: len(set(datamodule.split_keys.get(part, [])) ^ set(keys))
+              for part, keys in split.get("keys", {}).items()}
+    differ = {part: n for part, n in differ.items() if n}
+    if differ:
+        raise ValueError(f"the split rebuilt from {run / 'config.yaml'} differs from {split_path} ("
+                         + ", ".join(f"{n} {part} keys" for part, n in differ.items()) + "): the data or the split "
+                         "code changed since the run trained. Evaluate it with the data and code it was trained "
+                         "with, or train it again")
 
 
 def forecast_errors(task, loader) -> tuple[dict, list[float]]:

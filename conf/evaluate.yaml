@@ -7,6 +7,6 @@ batch_size: 256
 out_dir: ${hydra:runtime.output_dir}
 hydra:
   run:
-    dir: outputs/evaluate/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: outputs/evaluate/${now:%Y-%m-%d}/${now:%H-%M-%S}-${run_tag:}   # unique per process (evaluate.py)
   job:
     chdir: false

@@ -9,7 +9,7 @@ defaults:
   - experiment: null
 
 seed: 0                 # one seed per run: model init, split, augmentation
-resume: false           # true: continue from <run dir>/checkpoints/last.ckpt (reuse hydra.run.dir)
+resume: false           # true: continue from <run dir>/checkpoints/last.ckpt (reuse hydra.run.dir); or a .ckpt path
 test: true              # evaluate the best-on-validation checkpoint on the test split
 export: true            # write export/ecn.pt + export/manifest.json
 
@@ -21,23 +21,26 @@ paths:
 choices:                # recorded so evaluate.py can label table rows
   data: ${hydra:runtime.choices.data}
   model: ${hydra:runtime.choices.model}
-  experiment: ${oc.select:hydra:runtime.choices.experiment,null}
+  experiment: ${hydra:runtime.choices.experiment}
 
 ecn:                    # stage 1 of the intent pipeline (python train.py with no arguments)
   max_epochs: 20
   choices:
-    data: ${hydra:runtime.choices.data@ecn.data}
-    model: ${hydra:runtime.choices.model@ecn.model}
+    data: ${hydra:'runtime.choices[data@ecn.data]'}     # brackets: the group name holds a dot
+    model: ${hydra:'runtime.choices[model@ecn.model]'}
 
 checkpoint:             # null = the task's own (emotion: val/emotion_acc max; forecast: val/mpjpe min)
   monitor: null
   mode: null
 
+# one directory per run: ${run_tag:} (train.py) is random per process, so runs started in the same
+# second get directories of their own; a run refuses a directory that holds another run
 hydra:
   run:
-    dir: outputs/${hydra:runtime.choices.data}-${hydra:runtime.choices.model}/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: outputs/${hydra:runtime.choices.data}-${hydra:runtime.choices.model}/${now:%Y-%m-%d}/${now:%H-%M-%S}-${run_tag:}
   sweep:
-    dir: multirun/${hydra:runtime.choices.data}-${hydra:runtime.choices.model}/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: multirun/${hydra:runtime.choices.data}-${hydra:runtime.choices.model}/${now:%Y-%m-%d}/${now:%H-%M-%S}-${run_tag:}
     subdir: ${hydra.job.num}
+  output_subdir: .hydra/${run_tag:}     # Hydra's own record of each launch (resumes too), never overwritten
   job:
     chdir: false

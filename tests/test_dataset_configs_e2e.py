@@ -35,19 +35,23 @@ def test_ntu_config_through_train(train_cfg, tmp_path):
     assert metrics["test"]["test/mpjpe@30"] > 0 and split["read"]["records"] == 16
 
 
+def posetrack_corpus(root: Path) -> list[str]:
+    """Six 60-frame PoseTrack18 videos of two walkers under ``root``; the overrides that read them
+    with the smoke_intent experiment."""
+    for v in range(6):
+        tracks = {t: pt_walker(range(60), 200 + 300 * t, 600, 300, speed_bh=0.8) for t in range(2)}
+        video = {"vid": f"{v + 1:06d}", "nframes": 60, "tracks": tracks}
+        write_posetrack(root / "annotations" / "train" / f"{video['vid']}_mpii_train.json", [video])
+    return ["experiment=smoke_intent", "data=posetrack", "~data.source.n", "~data.source.frames",
+            f"data.source.root={root}", "data.source.cache_dir=null", "data.source.workers=1",
+            "data.source.progress=false", "data.stride=10"]
+
+
 def test_posetrack_config_through_train_with_2d_emotion(train_cfg, tmp_path):
     from train import train
 
-    videos = []
-    for v in range(6):
-        tracks = {t: pt_walker(range(60), 200 + 300 * t, 600, 300, speed_bh=0.8) for t in range(2)}
-        videos.append({"vid": f"{v + 1:06d}", "nframes": 60, "tracks": tracks})
-    for v in videos:
-        write_posetrack(tmp_path / "posetrack" / "annotations" / "train" / f"{v['vid']}_mpii_train.json", [v])
-    cfg = train_cfg(["experiment=smoke_intent", "data=posetrack", "~data.source.n", "~data.source.frames",
-                     f"data.source.root={tmp_path / 'posetrack'}", "data.source.cache_dir=null",
-                     "data.source.workers=1", "data.source.progress=false", "data@ecn.data=synthetic_2d",
-                     "ecn.data.source.n=64", "data.stride=10"], name="pt")
+    cfg = train_cfg([*posetrack_corpus(tmp_path / "posetrack"), "data@ecn.data=synthetic_2d", "ecn.data.source.n=64"],
+                    name="pt")
     metrics = train(cfg)
     export = Path(cfg.paths.output_dir) / "export"
     index = json.loads((export / "manifest.json").read_text())

@@ -6,6 +6,9 @@ defaults:
   - override /data: synthetic
   - override /model: ecn_paper
   - override /trainer: gpu
+experiment_supports:      # what the overrides below are written for; train.py refuses anything else
+  data: [synthetic, synthetic_2d, ewalk, elmd, step_cvae]
+  model: [ecn_paper, ecn_cpu]
 data:
   split: paper
   batch_size: 16

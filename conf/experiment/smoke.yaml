@@ -3,6 +3,9 @@
 defaults:
   - override /data: synthetic
   - override /model: ecn_cpu
+experiment_supports:      # what the overrides below are written for; train.py refuses anything else
+  data: [synthetic, synthetic_2d]
+  model: [ecn_cpu]
 data:
   source:
     n: 96

@@ -1,6 +1,12 @@
 # @package _global_
 # The whole intent pipeline in seconds (ECN, then the gated forecaster, then the three artifacts):
 #   python train.py experiment=smoke_intent
+# On other forecasting data drop the synthetic walkers' size: ~data.source.n ~data.source.frames
+experiment_supports:      # what the overrides below are written for; train.py refuses anything else
+  data: [synthetic_walks, npz, ntu, posetrack]
+  model: [transformer, transformer_nogate, transformer_paper]
+  ecn_data: [synthetic, synthetic_2d]
+  ecn_model: [ecn_cpu]
 data:
   source:
     n: 64

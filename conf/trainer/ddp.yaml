@@ -9,3 +9,4 @@ num_nodes: 1
 strategy: ddp
 sync_batchnorm: false     # true on GPUs (SyncBatchNorm does not run on CPU processes)
 use_distributed_sampler: true
+deterministic: warn        # on GPUs some ops have no deterministic kernel: warn, do not fail

@@ -4,3 +4,4 @@ defaults:
 accelerator: gpu
 devices: 1
 precision: 32-true
+deterministic: warn        # on GPUs some ops have no deterministic kernel: warn, do not fail
