@@ -6,8 +6,10 @@ synthetic walkers with emotion from that network; ``export/`` gets ``ecn.pt``, `
 and ``intent.pt``. ``model=ecn_cpu data=<emotion data>`` trains the emotion network alone.
 Models with nothing to train (zero / constant velocity) are evaluated on validation and test.
 
-``train(cfg)`` runs in-process too (tests call it with a composed config). A run directory holds
-``config.yaml`` (resolved), ``checkpoints/`` (best on validation + last), ``tensorboard/``,
+``train(cfg)`` runs in-process too (tests call it with a composed config). A run directory holds one
+run: ``run.json`` (its ``run_id``, also written into config.yaml, split.json, metrics.json and every
+checkpoint; a fresh run refuses a directory that holds another), ``config.yaml`` (resolved),
+``checkpoints/`` (best on validation + last), ``tensorboard/``,
 ``split.json`` (which gait went where), ``metrics.json`` (test metrics of the best checkpoint) and
 ``export/ecn.pt`` + ``export/manifest.json``.
 """
@@ -31,7 +33,8 @@ from lightning.pytorch.loggers import TensorBoardLogger  # noqa: E402
 from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
 from ewarenet.export import export_emotion_net, load_artifact  # noqa: E402
-from ewarenet.runs import CHECKPOINT_KEY, check_checkpoint, claim_run_dir, read_identity, register_resolvers  # noqa: E402
+from ewarenet.runs import (  # noqa: E402
+    CHECKPOINT_KEY, check_checkpoint, claim_run_dir, read_identity, register_resolvers)
 from ewarenet.tasks.emotion import EmotionTask  # noqa: E402
 from ewarenet.tasks.forecast import ForecastTask  # noqa: E402
 
@@ -224,7 +227,8 @@ def prepare(cfg: DictConfig, stage: bool = False) -> tuple:
     datamodule = hydra.utils.instantiate(cfg.data)
     task = hydra.utils.instantiate(cfg.model)
     _check_pairing(datamodule, task, cfg)
-    needs_stage_1 = isinstance(task, ForecastTask) and task.hparams.emotion_source == "ecn" and not task.hparams.ecn_path
+    needs_stage_1 = (isinstance(task, ForecastTask) and task.hparams.emotion_source == "ecn"
+                     and not task.hparams.ecn_path)
     if needs_stage_1:
         _check_arguments(cfg, ("ecn.data", "ecn.model"))
     _check_emotion_channels(cfg, datamodule, task, needs_stage_1)

@@ -168,7 +168,7 @@ def two_runs(tmp_path_factory):
     runs = []
     for seed in (0, 1):
         run = base / f"seed{seed}"
-        metrics = train(compose_train(run, ["experiment=smoke", "trainer.max_epochs=1", "export=false", f"seed={seed}"]))
+        metrics = train(compose_train(run, [*SMOKE, f"seed={seed}"]))
         runs.append((run, run / metrics["best_checkpoint"]))
     return runs
 
@@ -205,7 +205,8 @@ def test_evaluate_refuses_a_split_that_is_not_the_runs(two_runs, tmp_path):
     split["keys"]["train"].append(split["keys"]["test"].pop())     # a test gait the model trained on
     split_path.write_text(json.dumps(split))
     try:
-        with pytest.raises(ValueError, match=r"split rebuilt from .*config\.yaml differs from .*split\.json \(1 train keys, 1 test keys\)"):
+        with pytest.raises(ValueError, match=r"split rebuilt from .*config\.yaml differs from .*split\.json "
+                                             r"\(1 train keys, 1 test keys\)"):
             _evaluate([run0], tmp_path / "eval")
     finally:
         split_path.write_text(original)
