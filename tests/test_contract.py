@@ -187,7 +187,7 @@ def real_manifests() -> dict:
                 for has_ecn in (True, False):
                     out[f"{name} C={c} {coords} ecn={has_ecn}"] = intent_manifest(
                         name=name, obs_frames=8, pred_frames=4, channels=c, fps=25.0, coords=coords,
-                        stats=_stats(c), has_ecn=has_ecn, extra={"model": {"name": "transformer"}, **EXTRA})
+                        stats=_stats(c), has_ecn=has_ecn, resolution=0.0035, extra={"model": {"name": "transformer"}, **EXTRA})
     return {k: json.loads(json.dumps(m)) for k, m in out.items()}
 
 

@@ -65,6 +65,11 @@ def test_load_runs_the_torchscript_artifacts(export_dir):
     np.testing.assert_array_equal(ecn(x.astype(np.float64))[0], ref["ecn"][0])
     np.testing.assert_array_equal(fc.predict(gaits=x, emotion=emotion)["future"], ref["forecaster"][0])
     assert isinstance(out["future"], np.ndarray) and out["future"].dtype == np.float32
+    # float64 world coordinates stay float64 through the artifact (its origin is subtracted in float64)
+    far = x.astype(np.float64) + np.array([1e6, 0.0, -2e6])
+    out64 = intent.predict(far, mask=mask)["future"]
+    assert out64.dtype == np.float64
+    np.testing.assert_allclose(out64 - np.array([1e6, 0.0, -2e6]), out["future"], atol=1e-3)
 
 
 def test_load_names_the_file_and_the_input(export_dir, tmp_path):

@@ -69,7 +69,7 @@ class Artifact:
         for name, value in given.items():
             if value is None:
                 continue
-            arr = np.ascontiguousarray(value, dtype=specs[name].get("dtype", "float32"))
+            arr = np.ascontiguousarray(value, dtype=_input_dtype(value, specs[name].get("dtype", "float32")))
             shape = specs[name].get("shape")
             if shape is not None and not _fits(arr.shape, shape, sizes):
                 raise ValueError(f"{self.path.name}: input {name!r} must have shape {shape} "
@@ -77,6 +77,14 @@ class Artifact:
                                  f"got {list(arr.shape)}")
             feed[name] = arr
         return feed
+
+
+def _input_dtype(value, spec: str) -> str:
+    """The dtype an input is fed in. A spec may allow several (``"float32 or float64"``: float64 keeps
+    world coordinates far from the origin exact); a value of another dtype is cast to the first."""
+    allowed = [d.strip() for d in str(spec).split(" or ")]
+    have = getattr(value, "dtype", None)
+    return str(have) if have is not None and str(have) in allowed else allowed[0]
 
 
 def _message(ex: Exception) -> str:
