@@ -36,6 +36,7 @@ print(dirs[0], dirs[1], OmegaConf.select(cfg, "hydra.run.dir"))
 """
 
 
+@pytest.mark.slow
 def test_runs_started_in_the_same_second_get_their_own_directories():
     procs = [subprocess.Popen([sys.executable, "-c", RESOLVE_RUN_DIR, str(ROOT)], stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True) for _ in range(2)]
@@ -50,6 +51,7 @@ def test_runs_started_in_the_same_second_get_their_own_directories():
     assert run_a.startswith("outputs/synthetic_walks-transformer/2026-12-12/10-00-00")
 
 
+@pytest.mark.slow
 def test_a_directory_holding_a_run_is_refused_and_left_intact(tmp_path):
     from train import train
 
@@ -102,6 +104,7 @@ def test_stage_1_restarts_only_inside_its_own_pipeline(tmp_path):
 
 # --- resume -----------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_truncated_last_checkpoint_is_named_on_resume(tmp_path):
     from train import train
 
@@ -173,6 +176,7 @@ def two_runs(tmp_path_factory):
     return runs
 
 
+@pytest.mark.slow
 def test_every_run_file_carries_the_run_id(two_runs):
     (run, best), _ = two_runs
     run_id = json.loads((run / RUN_FILE).read_text())["run_id"]
@@ -185,6 +189,7 @@ def test_every_run_file_carries_the_run_id(two_runs):
         assert torch.load(ckpt, map_location="cpu", weights_only=True)[CHECKPOINT_KEY]["run_id"] == run_id
 
 
+@pytest.mark.slow
 def test_evaluate_refuses_another_runs_checkpoint(two_runs, tmp_path):
     (run0, _), (_, best1) = two_runs
     stray = run0 / "checkpoints" / "stray-from-seed1.ckpt"
@@ -197,6 +202,7 @@ def test_evaluate_refuses_another_runs_checkpoint(two_runs, tmp_path):
     assert str(stray) in str(err.value) and str(run0 / "config.yaml") in str(err.value)
 
 
+@pytest.mark.slow
 def test_evaluate_refuses_a_split_that_is_not_the_runs(two_runs, tmp_path):
     (run0, _), _ = two_runs
     split_path = run0 / "split.json"
@@ -230,6 +236,7 @@ print(json.dumps({"weights": digest, "test": m["test"], "best_val": m["best_val"
 """
 
 
+@pytest.mark.slow
 def test_two_identical_runs_agree_bit_for_bit(tmp_path):
     """Two processes with different hash seeds (set / dict order of strings), data-loading workers
     (per-worker seeds) and the same seed: the same weights and metrics, deterministic algorithms on."""
