@@ -169,8 +169,13 @@ def _train_emotion_stage(cfg: DictConfig, run_dir: Path, run_id: str | None) -> 
     stage.checkpoint = {"monitor": None, "mode": None}     # the emotion task's own
     if (stage_dir / "metrics.json").is_file() and (stage_dir / "export" / "ecn.pt").is_file():
         done = json.loads((stage_dir / "metrics.json").read_text())
-        if done.get("config_hash") != config_hash(stage):
-            raise ValueError(f"{stage_dir} holds an emotion network trained with another config; "
+        # seed and fold are outside the hash (runs differing only in them share a table row), so check them too
+        wanted = {"config": config_hash(stage), "seed": int(cfg.seed), "fold": stage.data.get("fold")}
+        found = {"config": done.get("config_hash"), "seed": done.get("seed"),
+                 "fold": (done.get("data") or {}).get("fold", stage.data.get("fold"))}
+        if wanted != found:
+            differ = ", ".join(f"{k} {found[k]} (this run: {wanted[k]})" for k in wanted if wanted[k] != found[k])
+            raise ValueError(f"{stage_dir} holds an emotion network trained with another config ({differ}); "
                              "start the run in a new directory")
         log.info("emotion stage already trained: %s", stage_dir)
         return done

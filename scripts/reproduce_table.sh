@@ -2,17 +2,24 @@
 # Reproduce the forecasting table: every method x every dataset x 3 seeds, then evaluate.py.
 #   scripts/reproduce_table.sh                      # the quick version: synthetic walkers only
 #   DATASETS="synthetic_walks ntu posetrack" scripts/reproduce_table.sh   # with data/ntu, data/posetrack in place
-# Environment: DATASETS, SEEDS (default 0,1,2), OUT (default outputs/table), EXTRA (more overrides).
+# Environment: DATASETS, SEEDS (default 0,1,2), OUT (default outputs/table/<date>_<time>, new each time:
+# a directory holds one run, so a second table goes elsewhere), EXTRA (more overrides).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DATASETS=${DATASETS:-synthetic_walks}
 SEEDS=${SEEDS:-0,1,2}
-OUT=${OUT:-outputs/table}
+OUT=${OUT:-outputs/table/$(date +%Y-%m-%d_%H-%M-%S)}
 EXTRA=${EXTRA:-}
 METHODS=zero_velocity,constant_velocity,root_velocity,gru,dct_mlp,transformer_nogate,transformer
 
 # one emotion network for every gated forecaster, trained on the synthetic emotional walkers:
 # 3D for 3D data, on image-plane projections for 2D data (PoseTrack)
+for data in $DATASETS; do
+  if [ -e "$OUT/$data" ]; then
+    echo "$OUT/$data already holds runs; choose another OUT (each run directory holds one run)" >&2
+    exit 2
+  fi
+done
 for data in $DATASETS; do
   if [ "$data" = posetrack ]; then ecn=ecn2d; ecn_data=synthetic_2d; else ecn=ecn; ecn_data=synthetic; fi
   if [ ! -f "$OUT/$ecn/export/ecn.pt" ]; then

@@ -128,3 +128,6 @@ def test_pipeline_resume_reuses_stage_1_and_refuses_a_changed_one(train_cfg):
     with pytest.raises(ValueError, match="another config"):
         train(train_cfg(["experiment=smoke_intent", "trainer.max_epochs=3", "resume=true", "ecn.max_epochs=2"],
                         name="r"))
+    # the seed is not in the config hash, but a stage 1 trained with another seed is not this run's either
+    with pytest.raises(ValueError, match="seed 0 \\(this run: 1\\)"):
+        train(train_cfg(["experiment=smoke_intent", "trainer.max_epochs=3", "resume=true", "seed=1"], name="r"))
