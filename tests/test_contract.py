@@ -131,21 +131,33 @@ def test_a_table_naming_an_unknown_joint_fails_at_definition():
 @pytest.mark.parametrize("fps_in,fps_out", [(25.0, 30.0), (30.0, 25.0), (60.0, 30.0), (30.0, 30.0), (10.0, 30.0),
                                             (29.97, 30.0), (50.0, 12.5), (120.0, 7.0)])
 def test_resample_matches_the_training_windows(fps_in, fps_out):
-    from ewarenet.datamodules.forecast import resample as training_resample
+    from ewarenet.datamodules import forecast
 
+    # training windows and consumers resample with one function
+    assert forecast.resample is contract.resample
     rng = np.random.default_rng(int(fps_in * 10 + fps_out))
     for t in (1, 2, 37, 200):
         g, m = _random(rng, (t,), 16, 3, p_seen=0.8, nan=False)
-        for mask in (m, None):
-            want = training_resample(g, mask, fps_in, fps_out)
-            got = contract.resample(g, mask, fps_in, fps_out)
-            for a, b in zip(got, want):
-                np.testing.assert_array_equal(a, b)
-                assert a.dtype == b.dtype
+        got, seen = contract.resample(g, m, fps_in, fps_out)
+        # an independent reference: np.interp on each coordinate over the source's time stamps
+        src_t = np.arange(t) / fps_in
+        n = len(got)
+        assert n == (1 if t == 1 else int(np.floor((t - 1) / fps_in * fps_out + 1e-9)) + 1)
+        dst_t = np.arange(n) / fps_out
+        want = np.stack([np.stack([np.interp(dst_t, src_t, g[:, j, c]) for c in range(3)], -1)
+                         for j in range(16)], 1) if t > 1 else g
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-5)
+        assert got.dtype == np.float32 and seen.dtype == bool
+        # observed only where every source frame it is interpolated from is observed
+        pos = dst_t * fps_in
+        lo, hi = np.floor(pos + 1e-9).astype(int), np.ceil(pos - 1e-9).astype(int)
+        lo, hi = np.minimum(lo, t - 1), np.minimum(hi, t - 1)
+        np.testing.assert_array_equal(seen, m[lo] & m[hi])
+        assert contract.resample(g, None, fps_in, fps_out)[1].all()
     batch, bm = _random(rng, (3, 50), 16, 2, p_seen=0.8, nan=False)   # leading batch axes, one by one
     got_g, got_m = contract.resample(batch, bm, fps_in, fps_out)
     for i in range(3):
-        want_g, want_m = training_resample(batch[i], bm[i], fps_in, fps_out)
+        want_g, want_m = contract.resample(batch[i], bm[i], fps_in, fps_out)
         np.testing.assert_array_equal(got_g[i], want_g)
         np.testing.assert_array_equal(got_m[i], want_m)
 

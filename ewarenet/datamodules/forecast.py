@@ -25,6 +25,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
+from ewarenet.contract.resample import resample   # the consumers' resampling: what the artifact is fed
 from ewarenet.datamodules.base import SplitDataModule
 from ewarenet.datamodules.splits import plain, resolve_fractions, split_groups
 from ewarenet.records import GaitRecord, ReadResult
@@ -32,26 +33,6 @@ from ewarenet.records import GaitRecord, ReadResult
 log = logging.getLogger(__name__)
 
 COORDS = ("global", "last_frame", "root_relative")
-
-
-def resample(gait: np.ndarray, mask: np.ndarray | None, fps_in: float, fps_out: float
-             ) -> tuple[np.ndarray, np.ndarray]:
-    """Linear interpolation in time to ``fps_out``; a resampled joint is observed only if both of
-    the source frames it is interpolated from are (nearest frame when they coincide)."""
-    t = gait.shape[0]
-    m = np.ones(gait.shape[:2], bool) if mask is None else mask
-    if abs(fps_in - fps_out) < 1e-9 or t < 2:
-        return gait.astype(np.float32), m.copy()
-    duration = (t - 1) / fps_in
-    n = int(np.floor(duration * fps_out + 1e-9)) + 1
-    src = np.arange(n) * (fps_in / fps_out)
-    i0 = np.minimum(np.floor(src).astype(int), t - 1)
-    i1 = np.minimum(i0 + 1, t - 1)
-    w = (src - i0)[:, None, None]
-    g = (1 - w) * gait[i0] + w * gait[i1]
-    exact = np.isclose(w[:, 0, 0], 0.0)
-    mm = np.where(exact[:, None], m[i0], m[i0] & m[i1])
-    return g.astype(np.float32), mm
 
 
 class WindowDataset(Dataset):
