@@ -31,9 +31,10 @@ shoulder_hunch  deg      0      14     7      3        6      5      shoulder pr
 ==============  =======  =====  =====  =====  =======  =====  =====  ============================
 
 Each gait's style = emotion mean + subject offset + gait noise, clipped to a physical range, so
-emotions overlap. At ``style_noise=1`` (seed 5, 8000 gaits, 20 % of the subjects held out) a
-linear discriminant on the true style vectors, about the best any classifier can do, scored
-80.9 % on the held-out subjects; ``tests/test_synthetic.py`` keeps that figure inside 60-95 %.
+emotions overlap. At ``style_noise=1`` a linear discriminant on the true style vectors, about the
+best any classifier can do, scores 80.0 % on the emotion network's own test walkers (the shipped
+data and subject split, seed 0: ``python scripts/separability_ceiling.py``);
+``tests/test_synthetic.py`` keeps such a figure inside 60-95 %.
 Cadence also carries 60 % of a gait's speed deviation (people quicken as well as lengthen their
 steps to walk faster); stride length follows from speed / cadence, and the hip swing amplitude
 from the stride length and the walker's leg length. Bodies: height ~ N(1.70, 0.09) m, segment

@@ -23,13 +23,17 @@ def _reader(path: Path) -> ReadResult:      # module level: picklable for the pr
     return ReadResult([GaitRecord(key=path.stem, gait=np.zeros((2, 16, 3), np.float32))])
 
 
+def _files(folder, bad: int, text: str) -> list:
+    """Ten files f0..f9, all "ok" but file ``bad``, which holds ``text``."""
+    files = [folder / f"f{i}.txt" for i in range(10)]
+    for i, f in enumerate(files):
+        f.write_text(text if i == bad else "ok")
+    return files
+
+
 @pytest.mark.parametrize("workers", [1, 2])
 def test_read_files_skip_keeps_good_files_and_raise_stops(tmp_path, workers):
-    files = []
-    for i in range(10):
-        f = tmp_path / f"f{i}.txt"
-        f.write_text("bad" if i == 3 else "ok")
-        files.append(f)
+    files = _files(tmp_path, 3, "bad")
     res = read_files(_reader, files, on_error="skip", workers=workers, progress=False)
     assert [r.key for r in res.records] == [f"f{i}" for i in range(10) if i != 3]
     assert [(s.where, s.reason) for s in res.skipped] == [("file", "line 1: bad header")]
@@ -39,11 +43,7 @@ def test_read_files_skip_keeps_good_files_and_raise_stops(tmp_path, workers):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_any_exception_in_one_file_is_a_data_error_naming_it(tmp_path, workers):
-    files = []
-    for i in range(10):
-        f = tmp_path / f"f{i}.txt"
-        f.write_text("overflow" if i == 6 else "ok")
-        files.append(f)
+    files = _files(tmp_path, 6, "overflow")
     res = read_files(_reader, files, on_error="skip", workers=workers, progress=False)
     assert [r.key for r in res.records] == [f"f{i}" for i in range(10) if i != 6]
     assert [(s.path, s.where, s.reason) for s in res.skipped] == [
