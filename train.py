@@ -34,7 +34,7 @@ from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
 from ewarenet.export import export_emotion_net, load_artifact  # noqa: E402
 from ewarenet.runs import (  # noqa: E402
-    CHECKPOINT_KEY, check_checkpoint, claim_run_dir, read_identity, register_resolvers)
+    CHECKPOINT_KEY, check_checkpoint, claim_run_dir, is_resume, read_identity, register_resolvers)
 from ewarenet.tasks.emotion import EmotionTask  # noqa: E402
 from ewarenet.tasks.forecast import ForecastTask  # noqa: E402
 
@@ -63,7 +63,7 @@ def config_hash(cfg: DictConfig) -> str:
 
 def resume_checkpoint(resume, run_dir: Path) -> str | None:
     """``resume``: false | true (this run directory's last.ckpt) | a .ckpt path."""
-    if resume in (None, False, "false", "False", ""):
+    if not is_resume(resume):
         return None
     path = run_dir / "checkpoints" / "last.ckpt" if resume in (True, "true", "True") else Path(str(resume))
     if not path.is_file():

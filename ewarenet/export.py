@@ -18,9 +18,8 @@ import ewarenet
 from ewarenet.embedding import DEGREES_PER_GROUP, NUM_VIEW_GROUPS
 from ewarenet.models.baselines import fill_unobserved, last_observed
 from ewarenet.models.ecn import EmotionNet, split_probabilities
+from ewarenet.contract.manifest import MANIFEST_FORMAT   # one definition: what consumers validate against
 from ewarenet.skeleton import EMOTIONS, JOINTS, NUM_JOINTS, PARENTS
-
-MANIFEST_FORMAT = 1
 
 
 # float spacing at 1.0: a coordinate x is resolved to about |x| * eps

@@ -204,10 +204,9 @@ def real_manifests() -> dict:
 
 
 def test_todays_manifests_validate():
-    from ewarenet.export import MANIFEST_FORMAT
-
-    assert contract.MANIFEST_FORMAT == MANIFEST_FORMAT == 1
+    assert contract.MANIFEST_FORMAT == 1       # export.py writes the contract's format (one definition)
     for name, m in real_manifests().items():
+        assert m["manifest_format"] == contract.MANIFEST_FORMAT
         assert validate_manifest(m, name) is m
         assert set(contract.SCHEMA[m["artifact"]]) <= set(m)
 
