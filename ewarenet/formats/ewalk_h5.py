@@ -36,8 +36,8 @@ from __future__ import annotations
 import logging
 import math
 import re
-from collections import Counter
 from collections.abc import Mapping, Sequence
+from functools import partial
 from pathlib import Path
 
 import h5py
@@ -46,7 +46,7 @@ import numpy as np
 from ..records import UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, as_data_error, check_gait
 from ..skeleton import EMOTIONS, NUM_JOINTS
 from .actors import actor_from_key
-from .folder import list_files
+from . import folder
 
 log = logging.getLogger(__name__)
 
@@ -58,7 +58,7 @@ EWALK_LABEL_MAP: dict[int, int] = {0: 0, 1: 2, 2: 1, 3: 3}
 # The order STEP's code assumes (0=Angry, 1=Neutral, 2=Happy, 3=Sad) -> canonical.
 STEP_CODE_LABEL_MAP: dict[int, int] = {0: 2, 1: 3, 2: 0, 3: 1}
 
-_ON_ERROR = ("raise", "skip")
+READER_VERSION = 1   # bump whenever the records this module produces change (the cache key)
 _FEATURES_RE = re.compile(r"^(?P<pre>.*?)features(?P<suf>.*)\.h5$")
 _EXPECTED = ("features<X>.h5 with labels<X>.h5 (features.h5, features_ELMD.h5, features_ewalk.h5, "
              "features_CVAEGCN_1_2000.h5, features4DCVAEGCN.h5, ...) or sample_features.h5 with "
@@ -126,15 +126,8 @@ def _key_lookup(key_emotions: Mapping[str, str] | None) -> dict[str, int]:
 
 
 def _check_args(on_error: str, fps: float) -> float:
-    if on_error not in _ON_ERROR:
-        raise ValueError(f"on_error must be one of {_ON_ERROR}, got {on_error!r}")
-    try:
-        fps = float(fps)
-    except (TypeError, ValueError):
-        raise ValueError(f"fps must be a positive number, got {fps!r}") from None
-    if not (math.isfinite(fps) and fps > 0):
-        raise ValueError(f"fps must be a positive number, got {fps!r}")
-    return fps
+    folder.check_on_error(on_error)
+    return folder.check_fps(fps)
 
 
 # --- HDF5 access: every h5py failure becomes a DataError naming file and place ----------------
@@ -357,24 +350,37 @@ def find_ewalk_pairs(root: str | Path) -> list[tuple[Path, Path | None]]:
 
 def _find_pairs(rootp: Path) -> tuple[list[tuple[Path, Path | None]], list[Skip]]:
     """(the pairs, skips for broken symbolic links in the folder)."""
-    if not rootp.is_dir():
-        state = "is not a folder" if rootp.exists() else "not found"
-        raise DataError(rootp, "folder", f"{state}; looked for {_EXPECTED}")
-    features, broken_links = list_files(rootp, lambda name: _FEATURES_RE.match(name) is not None, recursive=False)
+    _, features, broken_links = folder.list_folder(rootp, lambda name: _FEATURES_RE.match(name) is not None,
+                                                   expected=f"looked for {_EXPECTED}", recursive=False)
     pairs = [(p, next((c for c in _label_candidates(p) if c.is_file()), None)) for p in features]
     return pairs, broken_links
+
+
+def _read_listed(fpath: Path, *, labels_of: Mapping[str, Path | None], lmap: dict[int, int] | None,
+                 lookup: dict[str, int] | None, on_error: str, fps: float) -> ReadResult:
+    """One features file of a folder with the labels file found next to it when the folder was listed
+    (``labels_of``: features file name -> labels file or None)."""
+    if fpath.name not in labels_of:
+        raise DataError(fpath, "file", f"not among the features files in the folder: {sorted(labels_of)}")
+    lpath = labels_of[fpath.name]
+    if lpath is None and lookup is None:
+        raise DataError(fpath, "file", "no labels file next to it (looked for "
+                        f"{[c.name for c in _label_candidates(fpath)]})")
+    return _read_pair(fpath, lpath, lmap=lmap, lookup=lookup, on_error=on_error, fps=fps)
 
 
 def read_ewalk_dir(root: str | Path, *, files: Sequence[str] | None = None,
                    label_map: Mapping[int, int] | Sequence[str] | None = None,
                    labels_from_keys: bool = False, key_emotions: Mapping[str, str] | None = None,
-                   on_error: str = "raise", fps: float = 30.0) -> ReadResult:
+                   on_error: str = "raise", fps: float = 30.0, cache_dir: str | Path | None = None) -> ReadResult:
     """Read every features/labels pair in ``root`` (or only the features file names in ``files``).
 
     Options are those of ``read_ewalk_h5``. A features file without a labels file is a file-level
     error unless ``labels_from_keys``. File-level problems (missing, unreadable, unlabelled file)
     raise with ``on_error="raise"`` and are skipped per file (``Skip(path, "file", reason)``) with
     ``"skip"``. A missing folder, or one with no features files, always raises DataError.
+    ``cache_dir``: reuse a previous result with the same ``READER_VERSION``, options, root and
+    features and labels files (names and contents); None = no cache (``folder.cached``).
 
     Keys are the HDF5 keys; only a key that occurs in more than one file is prefixed with its
     file stem (``features_ELMD/12_01_positions.csv``) so keys stay unique; ``sequence`` and
@@ -383,56 +389,28 @@ def read_ewalk_dir(root: str | Path, *, files: Sequence[str] | None = None,
     fps = _check_args(on_error, fps)
     lmap, lookup = _labelling(labels_from_keys, label_map, key_emotions)
     rootp = Path(root)
-    pairs, skipped = _find_pairs(rootp)
+    pairs, broken_links = _find_pairs(rootp)
     if not pairs:
         present = sorted(p.name for p in rootp.iterdir())
         raise DataError(rootp, "folder", f"no features files; expected {_EXPECTED}; found {present[:20]}")
-
-    todo: list[tuple[Path, Path | None] | DataError] = list(pairs)
+    labels_of = {f.name: lab for f, lab in pairs}
+    todo = [f for f, _ in pairs]
     if files is not None:
         if isinstance(files, (str, Path)):
             files = [files]
         if not files:
             raise ValueError("files is empty; give None to read every features file")
-        by_name = {f.name: (f, lab) for f, lab in pairs}
         wanted = {Path(n).name for n in files}
-        skipped = [sk for sk in skipped if Path(sk.path).name in wanted]
-        todo = [by_name.get(Path(n).name) or DataError(
-                    rootp / Path(n).name, "file",
-                    f"not among the features files in the folder: {sorted(by_name)}") for n in files]
+        broken_links = [sk for sk in broken_links if Path(sk.path).name in wanted]
+        todo = [rootp / Path(n).name for n in files]    # a name not in the folder fails as its file
 
-    results: list[tuple[Path, ReadResult]] = []
-    for item in todo:
-        try:
-            if isinstance(item, DataError):
-                raise item
-            fpath, lpath = item
-            if lpath is None and lookup is None:
-                raise DataError(fpath, "file", "no labels file next to it (looked for "
-                                f"{[c.name for c in _label_candidates(fpath)]})")
-            res = _read_pair(fpath, lpath, lmap=lmap, lookup=lookup, on_error=on_error, fps=fps)
-        except Exception as exc:  # noqa: BLE001 - whatever broke in one file must not lose the others
-            e = as_data_error(exc, item[0] if isinstance(item, tuple) else rootp, "file")
-            if on_error == "raise":
-                raise e
-            # per-gait errors are handled inside _read_pair in skip mode, so this is file level
-            skipped.append(Skip(e.path, "file", e.problem))
-            log.warning("%s: skipped the whole file: %s", e.path, e.problem)
-            continue
-        results.append((fpath, res))
-
-    counts = Counter(r.key for _, res in results for r in res.records)
-    clash = {k for k, c in counts.items() if c > 1}
-    if clash:
-        log.warning("%s: %d keys occur in more than one file; prefixing them with the file stem",
-                    rootp, len(clash))
-    records: list[GaitRecord] = []
-    for fpath, res in results:
-        for r in res.records:
-            if r.key in clash:
-                r.key = f"{fpath.stem}/{r.key}"
-            records.append(r)
-        skipped.extend(res.skipped)
-    result = ReadResult(records, skipped)
+    read_one = partial(_read_listed, labels_of=labels_of, lmap=lmap, lookup=lookup, on_error=on_error, fps=fps)
+    config = {"files": None if files is None else [p.name for p in todo],
+              "label_map": None if lmap is None else sorted(lmap.items()),
+              "key_lookup": None if lookup is None else sorted(lookup.items()), "fps": fps, "on_error": on_error}
+    # the labels files are inputs too: a changed label must never be served from the cache
+    key_files = todo + sorted({labels_of[f.name] for f in todo if labels_of.get(f.name) is not None})
+    result = folder.read_folder("ewalk", READER_VERSION, read_one, todo, rootp, config, on_error=on_error,
+                                cache_dir=cache_dir, listing_skips=broken_links, key_files=key_files)
     result.log_summary(str(rootp))
     return result

@@ -1,6 +1,8 @@
-"""Reading a whole dataset folder: listing its files (directory symlinks followed), parallel
-reading with a progress bar, the ``on_error`` policy, and a cache keyed by the reader's version,
-its config and the files' contents, so a second run starts in seconds.
+"""What every folder reader shares: the checks of its common options (``on_error``, ``fps``),
+listing a dataset folder (directory symlinks followed), parallel reading with a progress bar under
+the ``on_error`` policy, keys made unique across files, and a cache keyed by the reader's version,
+its config and the files' contents, so a second run starts in seconds. ``read_folder`` strings
+these together: it is how every ``read_*_dir`` reads its files.
 
 The cache is one ``.npz`` per key, loaded with ``allow_pickle=False``: the record arrays plus a
 JSON header for everything else. Loading it can never run code, whoever wrote the file.
@@ -13,15 +15,17 @@ import dataclasses
 import hashlib
 import json
 import logging
+import math
 import os
 import tempfile
-from collections.abc import Callable, Sequence
+from collections import Counter
+from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
-from ..records import GaitRecord, ReadResult, Skip, as_data_error
+from ..records import DataError, GaitRecord, ReadResult, Skip, as_data_error
 
 log = logging.getLogger(__name__)
 
@@ -29,13 +33,42 @@ ON_ERROR = ("raise", "skip")
 CACHE_FORMAT = 1   # bump when the cache layout below changes
 
 
+# --- options every reader shares: a bad value is a config error (ValueError), not bad data --------
+
 def check_on_error(on_error: str) -> str:
     if on_error not in ON_ERROR:
         raise ValueError(f"on_error must be one of {ON_ERROR}, got {on_error!r}")
     return on_error
 
 
+def check_positive(name: str, value: object) -> float:
+    """``value`` as a float, or a ValueError naming ``name`` unless it is a finite number > 0."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name} must be a positive number, got {value!r}")
+    return v
+
+
+def check_fps(fps: object) -> float:
+    """The frame rate a reader stamps on its records (every reader's ``fps`` option)."""
+    return check_positive("fps", fps)
+
+
 # --- listing ------------------------------------------------------------------------------------
+
+def list_folder(root: str | Path, match: Callable[[str], bool], *, expected: str,
+                recursive: bool = True) -> tuple[Path, list[Path], list[Skip]]:
+    """(``root`` as a Path, ``list_files(root, match)``): a DataError naming the folder, ending
+    with ``expected`` (what the reader looks for), where ``root`` is missing or not a folder."""
+    rootp = Path(root)
+    if not rootp.is_dir():
+        state = "is not a folder" if rootp.exists() else "not found"
+        raise DataError(rootp, "folder", f"{state}; {expected}")
+    return (rootp, *list_files(rootp, match, recursive=recursive))
+
 
 def list_files(root: str | Path, match: Callable[[str], bool], *,
                recursive: bool = True) -> tuple[list[Path], list[Skip]]:
@@ -133,6 +166,39 @@ def _merge(out: ReadResult, results, files, on_error) -> None:
             continue
         out.records.extend(res.records)
         out.skipped.extend(res.skipped)
+
+
+def unique_keys(result: ReadResult, root: Path) -> None:
+    """Prefix every key that occurs in more than one file with its file's path under ``root``
+    (without the suffix: ``annotations/val/000001_bonn/`` ...), in place. Keys within one file are
+    the reader's to keep unique; ``subject`` and ``sequence`` stay, so splits keep the copies together."""
+    counts = Counter(r.key for r in result.records)
+    clash = {k for k, c in counts.items() if c > 1}
+    if not clash:
+        return
+    log.warning("%s: %d keys occur in more than one file; prefixing them with the file's path", root, len(clash))
+    for r in result.records:
+        if r.key in clash:
+            r.key = f"{Path(os.path.relpath(r.source, root)).with_suffix('').as_posix()}/{r.key}"
+
+
+def read_folder(name: str, reader_version: int, read_one: Callable[[Path], ReadResult], files: Sequence[Path],
+                root: Path, config: dict, *, on_error: str, workers: int = 1, progress: bool = False,
+                cache_dir: str | Path | None = None, listing_skips: Iterable[Skip] = (),
+                key_files: Sequence[Path] | None = None, desc: str | None = None) -> ReadResult:
+    """How every folder reader reads: ``read_one`` over ``files`` (``read_files``: ``on_error``,
+    ``workers``, ``progress``), keys made unique across files (``unique_keys``), the whole result
+    cached (``cached``: keyed by ``name``, ``reader_version``, ``config`` and the contents of
+    ``key_files``, default ``files``; ``config`` must hold every option that changes the records,
+    ``on_error`` included). ``listing_skips`` (broken links, misnamed files: found while listing,
+    so never cached) come after the files' own skips."""
+    def build() -> ReadResult:
+        res = read_files(read_one, files, on_error=on_error, workers=workers, progress=progress, desc=desc or name)
+        unique_keys(res, root)
+        return res
+
+    res = cached(name, reader_version, config, files if key_files is None else key_files, root, cache_dir, build)
+    return ReadResult(list(res.records), list(res.skipped) + list(listing_skips))
 
 
 # --- the cache ----------------------------------------------------------------------------------

@@ -12,7 +12,8 @@ One file holds N gaits of a common padded length T:
 | ``fps`` | () | float | optional (else the reader's ``fps``) |
 
 A folder of such files is read file by file (sorted); keys are ``<file stem>/<track_id or index>``, so
-two gaits of one file with one ``track_id`` are an error. Gaits must be real (complex is an error, not
+two gaits of one file with one ``track_id`` are an error (a key two files share is prefixed with the
+file's path under the folder, ``folder.unique_keys``). Gaits must be real (complex is an error, not
 a silently dropped imaginary part) and finite once cast to float32 wherever the mask says observed.
 numpy and the standard library only.
 """
@@ -29,10 +30,11 @@ import numpy as np
 from ..records import (UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, as_data_error, nonfinite_problem,
                        to_float32)
 from ..skeleton import NUM_EMOTIONS, NUM_JOINTS
-from .folder import check_on_error, list_files, read_files
+from .folder import check_fps, check_on_error, list_files, read_folder
 
 log = logging.getLogger(__name__)
 
+READER_VERSION = 1   # bump whenever the records this module produces change (the cache key)
 _ID_FIELDS = ("track_id", "subject", "sequence")
 KNOWN = ("gaits", "mask", "length", "emotion", "fps", *_ID_FIELDS)
 
@@ -74,8 +76,11 @@ def _needs_pickle(z, name: str) -> bool:
 
 
 def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") -> ReadResult:
+    """The gaits of one file (module docstring); ``fps`` where the file has none. With
+    ``on_error="skip"`` a broken gait is ``Skip(path, place, problem)``; a broken file raises."""
     path = Path(path)
     check_on_error(on_error)
+    fps = check_fps(fps)
     z = _load(path)
     if "gaits" not in z:
         raise DataError(path, "file", f"no 'gaits' array (found {sorted(z)})")
@@ -111,7 +116,7 @@ def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") ->
             raise DataError(path, "fps", f"expected a positive scalar, got {f!r}")
         fps = float(f)
     sids = [{k: (str(v[i]) if v is not None else "") for k, v in ids.items()} for i in range(n)]
-    keys = _unique_keys(path, [sid["track_id"] for sid in sids])
+    keys = _gait_keys(path, [sid["track_id"] for sid in sids])
     out = ReadResult([], [])
     for i in range(n):
         where = f"gaits[{i}]"
@@ -146,7 +151,7 @@ def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") ->
     return out
 
 
-def _unique_keys(path: Path, track_ids: list[str]) -> list[str]:
+def _gait_keys(path: Path, track_ids: list[str]) -> list[str]:
     """``<stem>/<track_id or index>`` per gait; two gaits with one key are a DataError naming both."""
     keys: list[str] = []
     first: dict[str, int] = {}
@@ -163,12 +168,17 @@ def _unique_keys(path: Path, track_ids: list[str]) -> list[str]:
     return keys
 
 
-def read_npz_dir(root: str | Path, *, fps: float = 30.0, on_error: str = "raise") -> ReadResult:
+def read_npz_dir(root: str | Path, *, fps: float = 30.0, on_error: str = "raise",
+                 cache_dir: str | Path | None = None) -> ReadResult:
     """One ``.npz`` file, or every ``*.npz`` under a folder (recursive, symlinked folders followed,
     sorted). With ``on_error="skip"`` a broken file is ``Skip(path, "file", ...)`` and a broken
-    symbolic link ``Skip(link, "symlink", ...)``."""
+    symbolic link ``Skip(link, "symlink", ...)``. A key that occurs in more than one file (two
+    ``walks.npz`` in two folders) is prefixed with the file's path under the folder. ``cache_dir``:
+    reuse a folder's previous result with the same ``READER_VERSION``, options and files (names
+    and contents); None = no cache. A single file is read as ``read_npz`` reads it."""
     root = Path(root)
     check_on_error(on_error)
+    fps = check_fps(fps)
     if root.is_file():
         return read_npz(root, fps=fps, on_error=on_error)
     if not root.is_dir():
@@ -176,10 +186,9 @@ def read_npz_dir(root: str | Path, *, fps: float = 30.0, on_error: str = "raise"
     files, not_listed = list_files(root, lambda name: name.endswith(".npz"))
     if not files:
         raise DataError(root, "", f"no .npz files in this folder ({len(not_listed)} broken symbolic links)")
-    out = read_files(partial(read_npz, fps=fps, on_error=on_error), files, on_error=on_error, workers=1,
-                     progress=False)
-    out.skipped += not_listed
-    return out
+    return read_folder("npz", READER_VERSION, partial(read_npz, fps=fps, on_error=on_error), files, root,
+                       {"fps": fps, "on_error": on_error}, on_error=on_error, cache_dir=cache_dir,
+                       listing_skips=not_listed)
 
 
 def write_npz(path: str | Path, records: Sequence[GaitRecord]) -> Path:

@@ -15,7 +15,7 @@ stem where an image has none. One track becomes one record (or several, see gaps
 - ``gait`` ``(T, 16, 2)`` float32 in image pixels, y down. It stays 2D (C = 2): PoseTrack has
   no depth and none is invented. ``mask`` ``(T, 16)``: keypoint ``v > 0``, mapped by
   ``skeleton.from_coco17`` (root = mid-hips, neck = mid-shoulders, spine = mean(root, neck),
-  head = mean(head_bottom, head_top), else head_top, else nose; a derived joint is observed only
+  head = mean(head_bottom, head_top), else head_top, else head_bottom, else nose; a derived joint is observed only
   where its sources are; unobserved joints hold 0 -- read the mask);
 - ``key = f"{video}_t{track_id}"`` (``_part{k}`` appended when a track is split), ``sequence``
   = the video id, ``subject`` = the video id (PoseTrack18 has no identity across videos) or
@@ -69,7 +69,6 @@ import itertools
 import json
 import logging
 import math
-import os
 from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
@@ -113,12 +112,7 @@ def _check_config(gaps: str, max_gap: int, min_frames: int, fps: float,
         raise ValueError(f"max_gap must be an integer >= 1 (frames), got {max_gap!r}")
     if mf is None or mf < 1:
         raise ValueError(f"min_frames must be an integer >= 1, got {min_frames!r}")
-    try:
-        fps_f = float(fps)
-    except (TypeError, ValueError):
-        raise ValueError(f"fps must be a positive number, got {fps!r}") from None
-    if not (math.isfinite(fps_f) and fps_f > 0):
-        raise ValueError(f"fps must be a positive number, got {fps!r}")
+    fps_f = folder.check_fps(fps)
     band = None
     if speed_band is not None:
         try:
@@ -450,11 +444,8 @@ def list_posetrack_files(root: str | Path) -> list[Path]:
 
 def _find_files(rootp: Path) -> tuple[list[Path], list[Skip]]:
     """(the JSON files under ``rootp``, skips for broken symlinks); DataError where there is none."""
-    if not rootp.is_dir():
-        state = "is not a folder" if rootp.exists() else "not found"
-        raise DataError(rootp, "folder", f"{state}; expected PoseTrack annotations (*.json, "
-                                         "e.g. annotations/train|val|test/*.json)")
-    files, broken_links = folder.list_files(rootp, lambda name: name.endswith(".json"))
+    _, files, broken_links = folder.list_folder(rootp, lambda name: name.endswith(".json"), expected=(
+        "expected PoseTrack annotations (*.json, e.g. annotations/train|val|test/*.json)"))
     if not files:
         raise DataError(rootp, "folder", f"no *.json files found (recursively; {len(broken_links)} broken "
                                          "symbolic links); expected PoseTrack annotations such as "
@@ -464,19 +455,6 @@ def _find_files(rootp: Path) -> tuple[list[Path], list[Skip]]:
 
 def _in_split(path: str | Path, rootp: Path, split: str | None) -> bool:
     return split is None or str(split) in Path(path).relative_to(rootp).parts[:-1]
-
-
-def _unique_keys(result: ReadResult, root: Path) -> None:
-    """Prefix keys that occur in several files (a merged file next to its videos) with the file's
-    path under ``root``; subject and sequence stay the video, so splits keep the copies together."""
-    counts = Counter(r.key for r in result.records)
-    clash = {k for k, c in counts.items() if c > 1}
-    if not clash:
-        return
-    log.warning("%s: %d keys occur in more than one file; prefixing them with the file path", root, len(clash))
-    for r in result.records:
-        if r.key in clash:
-            r.key = f"{Path(os.path.relpath(r.source, root)).with_suffix('').as_posix()}/{r.key}"
 
 
 def read_posetrack_dir(root: str | Path, *, split: str | None = None, gaps: str = "split", max_gap: int = 1,
@@ -506,16 +484,10 @@ def read_posetrack_dir(root: str | Path, *, split: str | None = None, gaps: str 
         raise DataError(rootp, "folder", f"no *.json files below a folder named {split!r}")
     config = {**cfg, "speed_band": None if cfg["speed_band"] is None else list(cfg["speed_band"]),
               "split": split, "on_error": on_error}
-
-    def build() -> ReadResult:
-        # looked up at call time (not bound at import) so the reader can be instrumented in tests
-        read_one = functools.partial(_read_file, **cfg)
-        res = folder.read_files(read_one, files, on_error=on_error, workers=workers, progress=progress,
-                                desc="posetrack")
-        _unique_keys(res, rootp)
-        return res
-
-    res = folder.cached("posetrack", READER_VERSION, config, files, rootp, cache_dir, build)
-    result = ReadResult(list(res.records), list(res.skipped) + broken_links)
+    # bound at call time (not at import) so the reader can be instrumented in tests
+    read_one = functools.partial(_read_file, **cfg)
+    result = folder.read_folder("posetrack", READER_VERSION, read_one, files, rootp, config, on_error=on_error,
+                                workers=workers, progress=progress, cache_dir=cache_dir,
+                                listing_skips=broken_links)
     result.log_summary(str(rootp))
     return result
