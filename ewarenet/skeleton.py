@@ -11,16 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 
-JOINTS: tuple[str, ...] = (
-    "root", "spine", "neck", "head",
-    "left_shoulder", "left_elbow", "left_hand",
-    "right_shoulder", "right_elbow", "right_hand",
-    "left_hip", "left_knee", "left_foot",
-    "right_hip", "right_knee", "right_foot",
-)
+from .contract.layouts import CANONICAL_JOINTS, CANONICAL_PARENTS, COCO17, NTU25, to_canonical
+
+# The layout (names, parents) and every source skeleton's map onto it are defined once, in the
+# consumer contract (``contract.layouts``, numpy only); the names and functions here are views of it.
+JOINTS: tuple[str, ...] = CANONICAL_JOINTS
 NUM_JOINTS = len(JOINTS)
 JOINT_INDEX = {name: i for i, name in enumerate(JOINTS)}
-PARENTS: tuple[int, ...] = (-1, 0, 1, 2, 2, 4, 5, 2, 7, 8, 0, 10, 11, 0, 13, 14)
+PARENTS: tuple[int, ...] = CANONICAL_PARENTS
 BONES: tuple[tuple[int, int], ...] = tuple((c, p) for c, p in enumerate(PARENTS) if p >= 0)
 MIRROR_PAIRS: tuple[tuple[int, int], ...] = ((4, 7), (5, 8), (6, 9), (10, 13), (11, 14), (12, 15))
 # index permutation that swaps left and right (use with a reflection x -> -x)
@@ -32,84 +30,41 @@ MIRROR_PERMUTATION: tuple[int, ...] = tuple(
 EMOTIONS: tuple[str, ...] = ("happy", "sad", "angry", "neutral")
 NUM_EMOTIONS = len(EMOTIONS)
 
-# NTU RGB+D (Kinect v2, 25 joints) -> canonical: a direct pick, no derived joints needed.
-NTU25_NAMES: tuple[str, ...] = (
-    "SpineBase", "SpineMid", "Neck", "Head", "ShoulderLeft", "ElbowLeft", "WristLeft", "HandLeft",
-    "ShoulderRight", "ElbowRight", "WristRight", "HandRight", "HipLeft", "KneeLeft", "AnkleLeft",
-    "FootLeft", "HipRight", "KneeRight", "AnkleRight", "FootRight", "SpineShoulder", "HandTipLeft",
-    "ThumbLeft", "HandTipRight", "ThumbRight",
-)
-NTU25_TO_CANONICAL: tuple[int, ...] = (0, 1, 20, 3, 4, 5, 6, 8, 9, 10, 12, 13, 14, 16, 17, 18)
-
-# COCO-17 as PoseTrack annotates it (3 = head_bottom... see specs): limbs picked, trunk derived.
-COCO17_NAMES: tuple[str, ...] = (
-    "nose", "head_bottom", "head_top", "left_ear", "right_ear", "left_shoulder", "right_shoulder",
-    "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hip", "right_hip",
-    "left_knee", "right_knee", "left_ankle", "right_ankle",
-)
-COCO17_LIMBS: dict[int, int] = {  # canonical index -> COCO index
-    4: 5, 5: 7, 6: 9, 7: 6, 8: 8, 9: 10, 10: 11, 11: 13, 12: 15, 13: 12, 14: 14, 15: 16,
-}
-
-
-def derive_trunk(gait: np.ndarray, mask: np.ndarray | None = None, *, root: bool = True,
-                 neck: bool = True, spine: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
-    """Fill root/neck/spine from hips and shoulders the same way for every dataset.
-
-    root = mean(hips), neck = mean(shoulders), spine = mean(root, neck); a derived joint is
-    observed only where all of its sources are. Works on ``(..., 16, C)``; returns copies.
-    """
-    g = np.array(gait, dtype=np.float32, copy=True)
-    m = None if mask is None else np.array(mask, dtype=bool, copy=True)
-    rules = []
-    if root:
-        rules.append((0, (10, 13)))
-    if neck:
-        rules.append((2, (4, 7)))
-    if spine:
-        rules.append((1, (0, 2)))
-    for target, (a, b) in rules:
-        g[..., target, :] = 0.5 * (g[..., a, :] + g[..., b, :])
-        if m is not None:
-            m[..., target] = m[..., a] & m[..., b]
-    return g, m
+NTU25_NAMES: tuple[str, ...] = NTU25.joints
+# NTU RGB+D (Kinect v2, 25 joints) -> canonical is a direct pick, no derived joints needed.
+NTU25_TO_CANONICAL: tuple[int, ...] = tuple(NTU25.index[NTU25.to_canonical[j]] for j in JOINTS)
+# COCO-17 as PoseTrack annotates it (head_bottom / head_top where COCO has the eyes): limbs picked,
+# trunk and head derived.
+COCO17_NAMES: tuple[str, ...] = COCO17.joints
+COCO17_LIMBS: dict[int, int] = {  # canonical index -> COCO index, for the joints picked as they are
+    JOINT_INDEX[j]: COCO17.index[rule] for j, rule in COCO17.to_canonical.items() if isinstance(rule, str)}
 
 
 def from_ntu25(joints: np.ndarray, tracking_state: np.ndarray | None = None
                ) -> tuple[np.ndarray, np.ndarray | None]:
-    """``(..., 25, C)`` Kinect joints -> ``(..., 16, C)``; tracking state 0 (not tracked) -> unobserved."""
+    """``(..., 25, C)`` Kinect joints -> ``(..., 16, C)`` float32; tracking state 0 (not tracked) ->
+    unobserved in the mask (None without ``tracking_state``). Untracked joints keep their values:
+    Kinect's estimate is still there, the mask says not to trust it."""
     joints = np.asarray(joints)
     if joints.shape[-2] != 25:
         raise ValueError(f"expected 25 NTU joints on axis -2, got shape {joints.shape}")
-    idx = list(NTU25_TO_CANONICAL)
-    mask = None if tracking_state is None else np.asarray(tracking_state)[..., idx] > 0
-    return joints[..., idx, :].astype(np.float32), mask
+    seen = None if tracking_state is None else np.asarray(tracking_state) > 0
+    gait, mask = to_canonical(joints, seen, NTU25, fill=None)
+    return gait, None if tracking_state is None else mask
 
 
 def from_coco17(keypoints: np.ndarray, visible: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(..., 17, C)`` PoseTrack/COCO keypoints + visibility -> ``(..., 16, C)`` and a mask.
 
-    head = mean(head_bottom, head_top), falling back to head_top, then head_bottom, then the nose.
-    Unobserved joints are set to 0 so no NaN leaks downstream; read the mask.
+    root = mean(hips), neck = mean(shoulders), spine = mean(root, neck), observed only where all
+    their sources are; head = mean(head_bottom, head_top), falling back to head_top, then
+    head_bottom, then the nose. Unobserved joints are set to 0 so no NaN leaks downstream; read the mask.
     """
     kp = np.asarray(keypoints, dtype=np.float32)
     vis = np.asarray(visible).astype(bool)
     if kp.shape[-2] != 17 or vis.shape != kp.shape[:-1]:
         raise ValueError(f"expected (..., 17, C) keypoints and (..., 17) visibility, got {kp.shape}, {vis.shape}")
-    out = np.zeros(kp.shape[:-2] + (NUM_JOINTS, kp.shape[-1]), dtype=np.float32)
-    mask = np.zeros(kp.shape[:-2] + (NUM_JOINTS,), dtype=bool)
-    for c, k in COCO17_LIMBS.items():
-        out[..., c, :] = kp[..., k, :]
-        mask[..., c] = vis[..., k]
-    both = vis[..., 1] & vis[..., 2]
-    # each fallback only where its own keypoint is visible: top, then bottom, then the nose
-    head = np.where(both[..., None], 0.5 * (kp[..., 1, :] + kp[..., 2, :]),
-                    np.where(vis[..., 2:3], kp[..., 2, :], np.where(vis[..., 1:2], kp[..., 1, :], kp[..., 0, :])))
-    out[..., 3, :] = head
-    mask[..., 3] = vis[..., 1] | vis[..., 2] | vis[..., 0]
-    out, mask = derive_trunk(out, mask)
-    out[~mask] = 0.0
-    return out, mask
+    return to_canonical(kp, vis, COCO17)
 
 
 def rotation_y(angle_deg: np.ndarray | float) -> np.ndarray:

@@ -11,17 +11,18 @@ import pytest
 
 from ewarenet import contract, skeleton
 from ewarenet.contract import LAYOUTS, First, Layout, Mean, to_canonical, validate_manifest
+from tests import skeleton_reference as ref
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 # --- layouts ----------------------------------------------------------------------------------
-def test_layouts_agree_with_the_skeleton_module():
-    assert contract.CANONICAL_JOINTS == skeleton.JOINTS and contract.CANONICAL_PARENTS == skeleton.PARENTS
-    assert contract.CANONICAL16.edges == skeleton.BONES
-    assert LAYOUTS["ntu25"].joints == skeleton.NTU25_NAMES and LAYOUTS["coco17"].joints == skeleton.COCO17_NAMES
+def test_layouts_name_the_joints_the_spec_names():
+    """Names, parents and picks against ``tests/skeleton_reference.py`` (written from the spec)."""
+    assert contract.CANONICAL_JOINTS == ref.CANONICAL and contract.CANONICAL_PARENTS == ref.CANONICAL_PARENTS
+    assert LAYOUTS["ntu25"].joints == ref.NTU25 and LAYOUTS["coco17"].joints == ref.COCO17
     ntu = LAYOUTS["ntu25"]
-    assert tuple(ntu.index[ntu.to_canonical[j]] for j in contract.CANONICAL_JOINTS) == skeleton.NTU25_TO_CANONICAL
+    assert tuple(ntu.index[ntu.to_canonical[j]] for j in contract.CANONICAL_JOINTS) == ref.NTU_PICK
     assert {n: lay.num_joints for n, lay in LAYOUTS.items()} == {"canonical16": 16, "ntu25": 25, "coco17": 17,
                                                                  "mediapipe33": 33}
     assert [lay.centre for lay in LAYOUTS.values()] == ["root", "SpineBase", "nose", "nose"]
@@ -49,31 +50,31 @@ def _random(rng, shape, n_joints, c, p_seen=0.6, nan=True):
     return pts, seen
 
 
-@pytest.mark.parametrize("shape,c", [((), 3), ((40,), 2), ((3, 25), 3)])
-def test_coco17_matches_skeleton_from_coco17(shape, c):
-    rng = np.random.default_rng(len(shape) + c)
-    for p_seen in (0.3, 0.6, 0.95):
-        kp, vis = _random(rng, shape, 17, c, p_seen)
-        want_g, want_m = skeleton.from_coco17(kp, vis)
-        got_g, got_m = to_canonical(kp, vis, "coco17")
-        np.testing.assert_array_equal(got_m, want_m)
-        np.testing.assert_array_equal(got_g, want_g)
-        assert got_g.dtype == np.float32 and not np.isnan(got_g).any()
+def test_coco17_gives_the_spec_s_canonical_joints():
+    g, m = to_canonical(ref.COCO_KEYPOINTS, ref.COCO_VISIBLE, "coco17")
+    np.testing.assert_array_equal(m, ref.COCO_EXPECTED_MASK)
+    np.testing.assert_array_equal(g, ref.COCO_EXPECTED)      # hidden keypoints are NaN: none leaks
+    assert g.dtype == np.float32
+    for k in range(len(g)):                                  # a frame alone, and one more leading axis
+        np.testing.assert_array_equal(to_canonical(ref.COCO_KEYPOINTS[k], ref.COCO_VISIBLE[k], "coco17")[0],
+                                      ref.COCO_EXPECTED[k])
+    g, m = to_canonical(ref.COCO_KEYPOINTS[None], ref.COCO_VISIBLE[None], "coco17")
+    np.testing.assert_array_equal(g[0], ref.COCO_EXPECTED)
+    kp, vis, head = ref.COCO_HEAD_BOTTOM_ONLY
+    g, m = to_canonical(kp, vis, "coco17")
+    assert m[3] and (g[3] == head).all()
 
 
-@pytest.mark.parametrize("shape", [(), (30,), (2, 30)])
-def test_ntu25_matches_skeleton_from_ntu25(shape):
-    rng = np.random.default_rng(len(shape))
-    joints = rng.normal(size=shape + (25, 3))                     # float64, as the reader parses
-    state = rng.integers(0, 3, size=shape + (25,))                 # 0 not tracked, 1 inferred, 2 tracked
-    want_g, want_m = skeleton.from_ntu25(joints, state)
-    got_g, got_m = to_canonical(joints, state, "ntu25", fill=None)  # from_ntu25 keeps untracked values
-    np.testing.assert_array_equal(got_g, want_g)
-    np.testing.assert_array_equal(got_m, want_m)
-    want_g, none = skeleton.from_ntu25(joints)
-    got_g, got_m = to_canonical(joints, None, "ntu25")
-    assert none is None and got_m.all()
-    np.testing.assert_array_equal(got_g, want_g)
+def test_ntu25_gives_the_spec_s_canonical_joints():
+    g, m = to_canonical(ref.NTU_JOINTS, ref.NTU_STATE, "ntu25", fill=None)   # state 0 = not tracked
+    np.testing.assert_array_equal(g, ref.NTU_EXPECTED)
+    np.testing.assert_array_equal(m, ref.NTU_EXPECTED_MASK)
+    g, m = to_canonical(ref.NTU_JOINTS, ref.NTU_STATE, "ntu25")              # the default fills them with 0
+    np.testing.assert_array_equal(g, np.where(ref.NTU_EXPECTED_MASK[:, None], ref.NTU_EXPECTED, 0))
+    frames = np.stack([ref.NTU_JOINTS, 2 * ref.NTU_JOINTS])                   # a leading axis; the map is linear
+    g, m = to_canonical(frames, None, "ntu25")
+    assert m.shape == (2, 16) and m.all()
+    np.testing.assert_array_equal(g, np.stack([ref.NTU_EXPECTED, 2 * ref.NTU_EXPECTED]))
 
 
 def test_mediapipe33_derives_the_trunk_and_head_by_name():

@@ -1,41 +1,40 @@
 import numpy as np
+import pytest
 
 from ewarenet import skeleton as sk
+from tests import skeleton_reference as ref
 
 
 def test_layout_is_consistent():
+    assert (sk.JOINTS, sk.PARENTS) == (ref.CANONICAL, ref.CANONICAL_PARENTS)   # the spec's table
     assert len(sk.JOINTS) == len(sk.PARENTS) == 16 and sk.PARENTS[0] == -1
     assert all(p < c for c, p in enumerate(sk.PARENTS) if p >= 0)
     assert [sk.MIRROR_PERMUTATION[i] for i in sk.MIRROR_PERMUTATION] == list(range(16))
 
 
-def test_ntu_mapping_picks_spinebase_as_root_and_spineshoulder_as_neck():
-    j = np.arange(25 * 3, dtype=np.float32).reshape(25, 3)
-    state = np.full(25, 2)
-    state[20] = 0                                       # SpineShoulder not tracked
-    g, m = sk.from_ntu25(j, state)
-    np.testing.assert_array_equal(g[0], j[0])
-    np.testing.assert_array_equal(g[2], j[20])
-    np.testing.assert_array_equal(g[7], j[8])
-    assert not m[2] and m[0]
+def test_ntu_mapping_is_the_spec_s():
+    assert sk.NTU25_NAMES == ref.NTU25 and sk.NTU25_TO_CANONICAL == ref.NTU_PICK
+    g, m = sk.from_ntu25(ref.NTU_JOINTS, ref.NTU_STATE)
+    np.testing.assert_array_equal(g, ref.NTU_EXPECTED)       # untracked joints keep Kinect's estimate
+    np.testing.assert_array_equal(m, ref.NTU_EXPECTED_MASK)
+    assert g.dtype == np.float32
+    g, none = sk.from_ntu25(np.stack([ref.NTU_JOINTS] * 3))
+    assert none is None
+    np.testing.assert_array_equal(g, np.stack([ref.NTU_EXPECTED] * 3))
+    with pytest.raises(ValueError, match="expected 25 NTU joints"):
+        sk.from_ntu25(ref.NTU_JOINTS[:16])
 
 
-def test_coco_mapping_derives_trunk_and_head_fallbacks():
-    kp = np.random.default_rng(0).normal(size=(4, 17, 2)).astype(np.float32)
-    vis = np.ones((4, 17), bool)
-    vis[1, 2] = False                                   # head_top hidden -> head_bottom
-    vis[2, [1, 2]] = False                              # both hidden -> nose
-    vis[3, [0, 1, 2]] = False                           # no head at all
-    vis[3, 11] = False                                  # a hip hidden -> no root, no spine
+def test_coco_mapping_is_the_spec_s():
+    assert sk.COCO17_NAMES == ref.COCO17
+    g, m = sk.from_coco17(ref.COCO_KEYPOINTS, ref.COCO_VISIBLE)
+    np.testing.assert_array_equal(m, ref.COCO_EXPECTED_MASK)
+    np.testing.assert_array_equal(g, ref.COCO_EXPECTED)
+    kp, vis, head = ref.COCO_HEAD_BOTTOM_ONLY
     g, m = sk.from_coco17(kp, vis)
-    np.testing.assert_allclose(g[0, 0], (kp[0, 11] + kp[0, 12]) / 2)
-    np.testing.assert_allclose(g[0, 2], (kp[0, 5] + kp[0, 6]) / 2)
-    np.testing.assert_allclose(g[0, 1], (g[0, 0] + g[0, 2]) / 2)
-    np.testing.assert_allclose(g[0, 3], (kp[0, 1] + kp[0, 2]) / 2)
-    np.testing.assert_allclose(g[1, 3], kp[1, 1])
-    np.testing.assert_allclose(g[2, 3], kp[2, 0])
-    assert m[:3, 3].all() and not m[3, 3] and not m[3, 0] and not m[3, 1] and m[3, 2]
-    assert (g[~m] == 0).all()
+    assert m[3] and (g[3] == head).all()
+    with pytest.raises(ValueError, match="expected \\(..., 17, C\\) keypoints"):
+        sk.from_coco17(ref.COCO_KEYPOINTS, ref.COCO_VISIBLE[:, :16])
 
 
 def test_rotation_turns_heading_counter_clockwise():
