@@ -75,6 +75,14 @@ def test_ntu25_gives_the_spec_s_canonical_joints():
     g, m = to_canonical(frames, None, "ntu25")
     assert m.shape == (2, 16) and m.all()
     np.testing.assert_array_equal(g, np.stack([ref.NTU_EXPECTED, 2 * ref.NTU_EXPECTED]))
+    # a pick-only table is gathered in one go; the same table as rules (First of one name) is not
+    ntu = LAYOUTS["ntu25"]
+    assert ntu.picks == ref.NTU_PICK and LAYOUTS["coco17"].picks is None
+    as_rules = Layout("ntu25_rules", ntu.joints, ntu.parents, {j: First(r) for j, r in ntu.to_canonical.items()})
+    assert as_rules.picks is None
+    g, m = to_canonical(ref.NTU_JOINTS, ref.NTU_STATE, as_rules, fill=None)
+    np.testing.assert_array_equal(g, ref.NTU_EXPECTED)
+    np.testing.assert_array_equal(m, ref.NTU_EXPECTED_MASK)
 
 
 def test_mediapipe33_derives_the_trunk_and_head_by_name():

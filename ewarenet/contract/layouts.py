@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Union
 
 import numpy as np
@@ -83,6 +84,14 @@ class Layout:
     @property
     def index(self) -> dict[str, int]:
         return {n: i for i, n in enumerate(self.joints)}
+
+    @cached_property
+    def picks(self) -> tuple[int, ...] | None:
+        """The source index of every canonical joint where every rule is a plain name (a pick, as
+        NTU-25's), else None: ``to_canonical`` then gathers all joints at once."""
+        if not all(isinstance(self.to_canonical[j], str) for j in CANONICAL_JOINTS):
+            return None
+        return tuple(self.index[self.to_canonical[j]] for j in CANONICAL_JOINTS)
 
     @property
     def centre(self) -> str:
@@ -215,11 +224,14 @@ def to_canonical(points: np.ndarray, mask: np.ndarray | None, layout: str | Layo
     if seen.shape != pts.shape[:-1]:
         raise ValueError(f"layout {lay.name}: mask must have shape {pts.shape[:-1]} (points without C), "
                          f"got {seen.shape}")
-    out = np.empty(pts.shape[:-2] + (len(CANONICAL_JOINTS), pts.shape[-1]), np.float32)
-    out_seen = np.empty(out.shape[:-1], bool)
-    index = lay.index
-    for j, name in enumerate(CANONICAL_JOINTS):
-        out[..., j, :], out_seen[..., j] = _apply(lay.to_canonical[name], pts, seen, index)
+    if lay.picks is not None:                 # one gather; the same values as the rules one by one
+        out, out_seen = pts[..., lay.picks, :], seen[..., lay.picks]
+    else:
+        out = np.empty(pts.shape[:-2] + (len(CANONICAL_JOINTS), pts.shape[-1]), np.float32)
+        out_seen = np.empty(out.shape[:-1], bool)
+        index = lay.index
+        for j, name in enumerate(CANONICAL_JOINTS):
+            out[..., j, :], out_seen[..., j] = _apply(lay.to_canonical[name], pts, seen, index)
     if fill is not None:
         out[~out_seen] = fill
     return out, out_seen
