@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import h5py
@@ -194,3 +196,23 @@ def test_npz_cache_serves_a_second_read_and_rereads_a_changed_file(tmp_path, mon
     assert len(reads) == 2 and not np.array_equal(third.records[0].gait, first.records[0].gait)
     read_npz_dir(data, cache_dir=cache, fps=25.0)
     assert len(reads) == 3
+
+
+# --- readers never import torch ----------------------------------------------------------------
+
+def test_no_reader_imports_torch_or_the_training_package(tmp_path):
+    """Every reader (and what they import: records, skeleton and through it contract.layouts)
+    reads one file of its kind in a fresh interpreter without torch, Lightning or Hydra."""
+    for name, write in WRITE.items():
+        write(tmp_path / name)
+    code = (
+        "import sys; from pathlib import Path; import ewarenet.formats as f; import ewarenet.formats.ntu_skeleton\n"
+        "d = Path(sys.argv[1])\n"
+        "n = [len(r(d / k, **o).records) for k, r, o in (('ewalk', f.read_ewalk_dir, {}), ('npz', f.read_npz_dir, {}),"
+        " ('posetrack', f.read_posetrack_dir, {'workers': 1}), ('ntu', f.read_ntu_dir, {'workers': 1}))]\n"
+        "bad = sorted({m.split('.')[0] for m in sys.modules} & {'torch', 'lightning', 'pytorch_lightning', 'hydra'})\n"
+        "bad += sorted(m for m in sys.modules if m.startswith(('ewarenet.models', 'ewarenet.tasks', 'ewarenet.datamodules')))\n"
+        "print(n, bad); sys.exit(bool(bad) or not all(n))")
+    res = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True, text=True, timeout=120,
+                         cwd=Path(__file__).resolve().parents[1])
+    assert res.returncode == 0, res.stdout + res.stderr[-2000:]

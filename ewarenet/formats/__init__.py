@@ -2,7 +2,10 @@
 
 Readers depend on numpy, h5py and the standard library only (never torch), so data can be
 checked and converted without the training stack. ``folder`` holds what folder-level readers
-share: parallel reading with a progress bar, the ``on_error`` policy and the cache.
+share, and ``folder.read_folder`` is how each ``read_*_dir`` reads: the ``fps`` / ``on_error``
+checks, listing (symlinked folders followed), parallel reading with a progress bar under the
+``on_error`` policy, keys made unique across files, and the cache. ``ntu_skeleton`` is the NTU
+``.skeleton`` text format (tokenizer and parser); ``ntu`` is the reader built on it.
 """
 from .ewalk_h5 import (
     EWALK_LABEL_MAP,

@@ -260,7 +260,9 @@ def read_ntu_dir(root: str | Path, *, actions: Iterable[int] | None = WALKING_AC
     like samples are ``Skip(path, "file", ...)`` and broken symbolic links ``Skip(link, "symlink",
     ...)`` in either mode (symlinked folders are followed: ``folder.list_files``). ``workers``: see
     ``folder.read_files``. ``cache_dir``: cache keyed by ``READER_VERSION``, this configuration,
-    the root and the files' names and contents (``folder.cached``); ``None`` disables it.
+    the root and the files' names and contents (``folder.cached``); ``None`` disables it. A key
+    that occurs in more than one file (one sample in two folders) is prefixed with the file's path
+    under ``root`` (``folder.unique_keys``).
     """
     folder.check_on_error(on_error)
     min_track_frames, spread_ratio, fps = _check_config(min_track_frames, spread_ratio, fps)
