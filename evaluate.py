@@ -152,7 +152,7 @@ def forecast_errors(task, loader) -> tuple[dict, list[float]]:
     """Free-running errors of a forecasting task over a loader, with the full per-step curve."""
     import torch
 
-    from ewarenet.tasks.forecast import ForecastErrors
+    from ewarenet.metrics import ForecastErrors
 
     task.eval()
     errs = ForecastErrors(task.hparams.pred_frames)

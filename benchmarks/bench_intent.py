@@ -53,12 +53,12 @@ def composed(overrides: list[str]):
 def build(decoding: str) -> IntentArtifact:
     """The default pipeline's models, untrained: the forecaster and stage 1's emotion network (the
     ecn block of train.yaml in place of data and model, as train.py's emotion stage runs it)."""
-    cfg = composed([f"model.model.decoding={decoding}"])
+    cfg = composed([f"model.net.decoding={decoding}"])
     stage1 = OmegaConf.create(OmegaConf.to_container(cfg, resolve=False))
     stage1.data, stage1.model = cfg.ecn.data, cfg.ecn.model
     ecn = EmotionArtifact(instantiate(stage1.model).net)
     task = instantiate(cfg.model)
-    f = task.model
+    f = task.net
     torch.nn.init.normal_(f.head.weight, std=0.02)      # a zero head would make every step identical
     hp = task.hparams
     return IntentArtifact(f, task.norm_mean, task.norm_std, obs_frames=hp.obs_frames, channels=hp.channels,

@@ -16,7 +16,7 @@ from torch import nn
 
 import ewarenet
 from ewarenet.embedding import DEGREES_PER_GROUP, NUM_VIEW_GROUPS
-from ewarenet.models.baselines import fill_unobserved, last_observed
+from ewarenet.models.masks import fill_unobserved, last_observed
 from ewarenet.models.ecn import EmotionNet, split_probabilities
 from ewarenet.contract.manifest import MANIFEST_FORMAT   # one definition: what consumers validate against
 from ewarenet.skeleton import EMOTIONS, JOINTS, NUM_JOINTS, PARENTS
@@ -305,10 +305,10 @@ def export_intent(task, out_dir: str | Path, *, coords: str, fps: float, stats: 
                   emotion_net: nn.Module | None, extra: dict | None = None) -> dict[str, Path]:
     """Write ``forecaster.pt`` and ``intent.pt`` for a trained ForecastTask."""
     hp = task.hparams
-    intent = IntentArtifact(task.model.cpu().eval(), task.norm_mean.cpu(), task.norm_std.cpu(),
+    intent = IntentArtifact(task.net.cpu().eval(), task.norm_mean.cpu(), task.norm_std.cpu(),
                             obs_frames=hp.obs_frames, channels=hp.channels, coords=coords, emotion_net=emotion_net)
     common = dict(obs_frames=hp.obs_frames, pred_frames=hp.pred_frames, channels=hp.channels, fps=fps,
-                  coords=coords, stats=stats, has_ecn=intent.has_ecn, resolution=intent.resolution, extra={"model": dict(hp.model), **(extra or {})})
+                  coords=coords, stats=stats, has_ecn=intent.has_ecn, resolution=intent.resolution, extra={"model": dict(hp.net), **(extra or {})})
     return {"forecaster": save_artifact(ForecasterArtifact(intent), intent_manifest(name="forecaster", **common),
                                         out_dir, "forecaster"),
             "intent": save_artifact(intent, intent_manifest(name="intent", **common), out_dir, "intent")}

@@ -12,11 +12,13 @@
   coordinates. That is C times the per-coordinate mean squared error that training minimises
   (which also works in normalised units).
 - ``ade`` / ``fde``: average / final l2 error of the root trajectory.
-Units are those of the data (metres for 3D, pixels for 2D).
+Units are those of the data (metres for 3D, pixels for 2D). ``ForecastErrors`` accumulates them
+over batches (and processes) as a torchmetrics ``Metric``.
 """
 from __future__ import annotations
 
 import torch
+from torchmetrics import Metric
 
 # the sums per future step that ``per_step_errors`` returns, in order
 ERROR_SUMS = ("l2", "sq", "root", "n", "n_root", "rr", "n_rr")
@@ -33,3 +35,29 @@ def per_step_errors(pred: torch.Tensor, true: torch.Tensor, mask: torch.Tensor):
     m_rel = (mask[..., 1:] & mask[..., :1]).float()
     return ((d * m).sum((0, 2)), ((d ** 2) * m).sum((0, 2)), (d[..., 0] * m[..., 0]).sum(0),
             m.sum((0, 2)), m[..., 0].sum(0), (rel * m_rel).sum((0, 2)), m_rel.sum((0, 2)))
+
+
+class ForecastErrors(Metric):
+    """The metrics above over a whole split: per-step sums (``ERROR_SUMS``) added up per batch and
+    across processes, divided once in ``compute``."""
+
+    full_state_update = False
+
+    def __init__(self, pred_frames: int):
+        super().__init__()
+        for name in ERROR_SUMS:
+            self.add_state(name, default=torch.zeros(pred_frames, dtype=torch.float64), dist_reduce_fx="sum")
+
+    def update(self, pred, true, mask):
+        for name, v in zip(ERROR_SUMS, per_step_errors(pred, true, mask)):
+            getattr(self, name).add_(v.double())
+
+    def compute(self) -> dict:
+        def ratio(a, b):        # NaN, not a perfect-looking 0, where nothing was observed
+            return torch.where(b > 0, a / b.clamp(min=1), torch.full_like(a, float("nan")))
+
+        return {"mpjpe_step": ratio(self.l2, self.n), "mse_step": ratio(self.sq, self.n),
+                "rr_mpjpe_step": ratio(self.rr, self.n_rr),
+                "mpjpe": ratio(self.l2.sum(), self.n.sum()), "mse": ratio(self.sq.sum(), self.n.sum()),
+                "rr_mpjpe": ratio(self.rr.sum(), self.n_rr.sum()),
+                "ade": ratio(self.root.sum(), self.n_root.sum()), "fde": ratio(self.root[-1], self.n_root[-1])}

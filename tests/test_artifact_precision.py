@@ -8,7 +8,7 @@ from torch import nn
 
 from ewarenet.export import EmotionArtifact, ForecasterArtifact, IntentArtifact
 from ewarenet.models.ecn import ECNConfig, EmotionNet
-from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig
+from ewarenet.models.transformer import EmotionForecaster, ForecasterConfig
 from ewarenet.synthetic import synthetic_emotion_records
 
 T_OBS, T_PRED = 30, 10

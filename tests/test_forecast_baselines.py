@@ -1,9 +1,11 @@
 import pytest
 import torch
 
-from ewarenet.metrics import per_step_errors
-from ewarenet.models.baselines import ConstantVelocity, RootVelocity, ZeroVelocity, last_observed
-from ewarenet.tasks.forecast import ForecastErrors
+from ewarenet.metrics import ForecastErrors, per_step_errors
+from ewarenet.models.constant_velocity import ConstantVelocity
+from ewarenet.models.masks import last_observed
+from ewarenet.models.root_velocity import RootVelocity
+from ewarenet.models.zero_velocity import ZeroVelocity
 
 
 def _line(n=3, t=10, v=0.1):

@@ -1,7 +1,7 @@
 import pytest
 import torch
 
-from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig
+from ewarenet.models.transformer import EmotionForecaster, ForecasterConfig
 
 SMALL = dict(obs_frames=10, pred_frames=6, d_model=32, heads=4, enc_layers=2, dec_layers=2, ff=64, dropout=0.0)
 

@@ -1,9 +1,10 @@
 import pytest
 import torch
 
-from ewarenet.models.baselines import last_observed
-from ewarenet.models.seq_baselines import (DCTMLP, GRUSeq2Seq, DCTMLPConfig, GRUSeq2SeqConfig, dct_matrix,
-                                           num_parameters)
+from ewarenet.models.dct_mlp import DCTMLP, DCTMLPConfig, dct_matrix
+from ewarenet.models.gru import GRUSeq2Seq, GRUSeq2SeqConfig
+from ewarenet.models.masks import last_observed
+from ewarenet.models.registry import num_parameters
 
 J = 16
 

@@ -14,7 +14,7 @@ data:
   stride: 20
   batch_size: 32
 model:
-  model:
+  net:
     d_model: 16
     heads: 2
     enc_layers: 1

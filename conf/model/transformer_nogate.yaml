@@ -3,6 +3,6 @@
 defaults:
   - transformer
   - _self_
-model:
+net:
   gating: none
 emotion_source: none

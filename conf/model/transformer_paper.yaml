@@ -4,7 +4,7 @@
 defaults:
   - transformer
   - _self_
-model:
+net:
   d_model: 512
   heads: 8
   enc_layers: 6

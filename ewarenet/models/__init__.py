@@ -1,15 +1,10 @@
 """Plain ``nn.Module``s: scriptable, no Lightning, no Hydra.
 
-Emotion: ``ECN`` / ``EmotionNet`` (``ecn.py``). Forecasting, all with
-``forward(obs, mask, emotion) -> future``: ``EmotionForecaster`` (``forecaster.py``), the
-zero / constant / root velocity baselines (``baselines.py``), ``GRUSeq2Seq`` and ``DCTMLP``
-(``seq_baselines.py``).
+Emotion: ``ECN`` / ``EmotionNet`` (``ecn.py``). Forecasting: one file per model, registering itself
+under the file's name (``registry.py`` finds them and states the forward signature they share).
+The observation-mask helpers the forecasters use are in ``masks.py``.
 """
-from ewarenet.models.baselines import ConstantVelocity, RootVelocity, ZeroVelocity, fill_unobserved, last_observed
-from ewarenet.models.ecn import ECN, ECNConfig, EmotionNet, split_probabilities
-from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig
-from ewarenet.models.seq_baselines import DCTMLP, DCTMLPConfig, GRUSeq2Seq, GRUSeq2SeqConfig
+from ewarenet.models.masks import fill_unobserved, last_observed
+from ewarenet.models.registry import build_forecaster, forecasting_models, register_forecaster
 
-__all__ = ["ECN", "ECNConfig", "EmotionNet", "split_probabilities", "EmotionForecaster", "ForecasterConfig",
-           "ZeroVelocity", "ConstantVelocity", "RootVelocity", "last_observed", "fill_unobserved",
-           "GRUSeq2Seq", "GRUSeq2SeqConfig", "DCTMLP", "DCTMLPConfig"]
+__all__ = ["build_forecaster", "forecasting_models", "register_forecaster", "last_observed", "fill_unobserved"]

@@ -1,5 +1,9 @@
 """Forecasting task: trains and evaluates any forecasting model on (observed, future) windows.
 
+``net`` configures the network: ``net["name"]`` is a registered forecaster
+(``ewarenet.models.registry``), the other keys are its own. Every forecaster is called the same
+way, so the task never asks which one it holds: in training it gets the teacher signal too.
+
 Inside the task, positions are normalised with the training split's per-joint statistics
 (``(x - mean) / std``, stored as buffers so checkpoints and exports carry them); models see and
 predict normalised coordinates; losses are masked MSE in normalised space; metrics are computed
@@ -18,72 +22,28 @@ from pathlib import Path
 
 import lightning as L
 import torch
-from torchmetrics import Metric
 
-from ewarenet.metrics import ERROR_SUMS, per_step_errors
-from ewarenet.models.baselines import ConstantVelocity, RootVelocity, ZeroVelocity, fill_unobserved, last_observed
-from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig
-from ewarenet.models.seq_baselines import DCTMLP, DCTMLPConfig, GRUSeq2Seq, GRUSeq2SeqConfig
+from ewarenet.metrics import ForecastErrors
+from ewarenet.models.masks import fill_unobserved, last_observed
+from ewarenet.models.registry import build_forecaster
 from ewarenet.skeleton import NUM_EMOTIONS, NUM_JOINTS
 from ewarenet.tasks.optim import build_optimizer, sync_cosine_horizon
 
 EMOTION_SOURCES = ("labels", "ecn", "none")
 
 
-def build_model(spec: dict, obs_frames: int, pred_frames: int, channels: int) -> torch.nn.Module:
-    spec = dict(spec)
-    name = spec.pop("name")
-    if name == "zero_velocity":
-        return ZeroVelocity(pred_frames)
-    if name == "constant_velocity":
-        return ConstantVelocity(pred_frames, **spec)
-    if name == "root_velocity":
-        return RootVelocity(pred_frames)
-    if name == "transformer":
-        return EmotionForecaster(ForecasterConfig(obs_frames=obs_frames, pred_frames=pred_frames, channels=channels,
-                                                  joints=NUM_JOINTS, **spec))
-    if name in ("gru", "dct_mlp"):
-        cls, cfg_cls = (GRUSeq2Seq, GRUSeq2SeqConfig) if name == "gru" else (DCTMLP, DCTMLPConfig)
-        return cls(cfg_cls(obs_frames=obs_frames, pred_frames=pred_frames, channels=channels, joints=NUM_JOINTS, **spec))
-    raise ValueError(f"unknown forecasting model {name!r} (zero_velocity, constant_velocity, root_velocity, "
-                     "transformer, gru, dct_mlp)")
-
-
-class ForecastErrors(Metric):
-    full_state_update = False
-
-    def __init__(self, pred_frames: int):
-        super().__init__()
-        for name in ERROR_SUMS:
-            self.add_state(name, default=torch.zeros(pred_frames, dtype=torch.float64), dist_reduce_fx="sum")
-
-    def update(self, pred, true, mask):
-        for name, v in zip(ERROR_SUMS, per_step_errors(pred, true, mask)):
-            getattr(self, name).add_(v.double())
-
-    def compute(self) -> dict:
-        def ratio(a, b):        # NaN, not a perfect-looking 0, where nothing was observed
-            return torch.where(b > 0, a / b.clamp(min=1), torch.full_like(a, float("nan")))
-
-        return {"mpjpe_step": ratio(self.l2, self.n), "mse_step": ratio(self.sq, self.n),
-                "rr_mpjpe_step": ratio(self.rr, self.n_rr),
-                "mpjpe": ratio(self.l2.sum(), self.n.sum()), "mse": ratio(self.sq.sum(), self.n.sum()),
-                "rr_mpjpe": ratio(self.rr.sum(), self.n_rr.sum()),
-                "ade": ratio(self.root.sum(), self.n_root.sum()), "fde": ratio(self.root[-1], self.n_root[-1])}
-
-
 class ForecastTask(L.LightningModule):
     datamodule_kind = "forecast"
     monitor, monitor_mode = "val/mpjpe", "min"
 
-    def __init__(self, model: dict, obs_frames: int = 30, pred_frames: int = 30, channels: int = 3,
+    def __init__(self, net: dict, obs_frames: int = 30, pred_frames: int = 30, channels: int = 3,
                  horizons: list[int] | None = None, emotion_source: str = "labels", ecn_path: str | None = None,
                  optim: dict | None = None, scheduler: dict | None = None):
         super().__init__()
         if emotion_source not in EMOTION_SOURCES:
             raise ValueError(f"emotion_source must be one of {EMOTION_SOURCES}, got {emotion_source!r}")
         self.save_hyperparameters()
-        self.model = build_model(model, obs_frames, pred_frames, channels)
+        self.net = build_forecaster(net, obs_frames, pred_frames, channels)
         self.horizons = [h for h in (horizons or [5, 10, 15, 30]) if 1 <= h <= pred_frames]
         self.register_buffer("norm_mean", torch.zeros(NUM_JOINTS, channels))
         self.register_buffer("norm_std", torch.ones(NUM_JOINTS, channels))
@@ -92,7 +52,7 @@ class ForecastTask(L.LightningModule):
 
     @property
     def trainable(self) -> bool:
-        return any(p.requires_grad for p in self.model.parameters())
+        return any(p.requires_grad for p in self.net.parameters())
 
     def setup(self, stage: str) -> None:
         dm = getattr(self.trainer, "datamodule", None) if self._trainer is not None else None
@@ -135,18 +95,16 @@ class ForecastTask(L.LightningModule):
         return x * self.norm_std + self.norm_mean
 
     def forward(self, obs: torch.Tensor, obs_mask: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
-        return self.denormalise(self.model(self.normalise(obs), obs_mask, emotion))
+        return self.denormalise(self.net(self.normalise(obs), obs_mask, emotion))
 
     def training_step(self, batch, batch_idx):
         obs_n, fut_n = self.normalise(batch["obs"]), self.normalise(batch["future"])
         e = self.emotion(batch)
-        if isinstance(self.model, EmotionForecaster):
-            # teacher forcing (autoregressive decoding) must not feed fill values of unobserved future joints
-            anchor = last_observed(obs_n, batch["obs_mask"]).unsqueeze(1)
-            teacher = torch.where(batch["future_mask"].unsqueeze(-1), fut_n, anchor)
-            pred = self.model(obs_n, batch["obs_mask"], e, teacher)
-        else:
-            pred = self.model(obs_n, batch["obs_mask"], e)
+        # the teacher signal (models that teacher-force read it, the others ignore it) must not carry
+        # the fill values of unobserved future joints: they hold their last observed position
+        anchor = last_observed(obs_n, batch["obs_mask"]).unsqueeze(1)
+        teacher = torch.where(batch["future_mask"].unsqueeze(-1), fut_n, anchor)
+        pred = self.net(obs_n, batch["obs_mask"], e, teacher)
         m = batch["future_mask"].unsqueeze(-1).float()
         loss = (((pred - fut_n) ** 2) * m).sum() / (m.sum() * pred.shape[-1]).clamp(min=1)
         self.log("train/loss", loss, on_step=False, on_epoch=True, prog_bar=True, batch_size=len(pred), sync_dist=True)
@@ -195,7 +153,7 @@ class ForecastTask(L.LightningModule):
         with torch.no_grad():
             pred = self(sub["obs"], sub["obs_mask"], self.emotion(sub))
         fig = forecast_figure(sub["obs"].cpu().numpy(), sub["future"].cpu().numpy(),
-                              pred.cpu().numpy(), PARENTS, title=self.hparams.model["name"])
+                              pred.cpu().numpy(), PARENTS, title=self.hparams.net["name"])
         root = getattr(self.trainer, "default_root_dir", None)
         if root:
             fig.savefig(Path(root) / "predictions.png")

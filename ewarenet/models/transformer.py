@@ -33,7 +33,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from ewarenet.models.baselines import last_observed
+from ewarenet.models.masks import last_observed
+from ewarenet.models.registry import register_forecaster
 
 
 @dataclass
@@ -148,8 +149,9 @@ class DecoderLayer(nn.Module):
         return x + self.ff(self.ln3(x)), k, v
 
 
+@register_forecaster("transformer", config=ForecasterConfig)
 class EmotionForecaster(nn.Module):
-    """``forward(obs (N, T_obs, J, C), mask (N, T_obs, J), emotion (N, 4)) -> future (N, T_pred, J, C)``,
+    """``forward(obs (N, T_obs, J, C), mask (N, T_obs, J), emotion (N, 4), future=None) -> (N, T_pred, J, C)``,
     in whatever (normalised) coordinates ``obs`` is given."""
 
     def __init__(self, cfg: ForecasterConfig):
@@ -196,8 +198,8 @@ class EmotionForecaster(nn.Module):
 
     def forward(self, obs: torch.Tensor, mask: torch.Tensor, emotion: torch.Tensor,
                 future: Optional[torch.Tensor] = None) -> torch.Tensor:
-        """``future`` (the true future, same coordinates) enables teacher forcing when training an
-        autoregressive model; it is ignored otherwise."""
+        """``future`` (the teacher signal: the true future, same coordinates) enables teacher forcing
+        when training an autoregressive model; it is ignored otherwise."""
         n = obs.shape[0]
         last = last_observed(obs, mask).reshape(n, 1, -1)         # (N, 1, J*C): each joint's latest sighting
         memory = self.encode(obs, mask, emotion)
