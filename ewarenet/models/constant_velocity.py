@@ -1,6 +1,4 @@
 """Baseline: every joint keeps the mean velocity of its last ``window`` observed frames."""
-from __future__ import annotations
-
 from typing import Optional
 
 import torch

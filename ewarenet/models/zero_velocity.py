@@ -1,6 +1,4 @@
 """Baseline: everyone freezes at their last observed pose (strong at short horizons)."""
-from __future__ import annotations
-
 from typing import Optional
 
 import torch
