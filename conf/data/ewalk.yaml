@@ -1,7 +1,9 @@
 # EWalk (342 real gaits): put features.h5 + labels.h5 (or features_ewalk.h5 + labels_ewalk.h5)
 # in data/ewalk/. Labels 0..3 are mapped into the canonical order (happy, sad, angry, neutral):
 # the key-name evidence (specs/datasets.md) gives 0=Happy, 1=Angry, 2=Sad, 3=Neutral.
-_target_: ewarenet.datamodules.emotion.EmotionDataModule
+defaults:
+  - base/emotion@_here_
+  - _self_
 name: ewalk
 source:
   _target_: ewarenet.formats.ewalk_h5.read_ewalk_dir
@@ -12,16 +14,6 @@ source:
   labels_from_keys: false
   on_error: raise       # raise | skip (skips are logged and counted in split.json)
   fps: 30.0
-gait_length: 75
-split: holdout          # holdout 80/10/10 | paper 90/10 tested on val | kfold (data.fold=0..4)
 split_by: subject       # the actor the key names (001_Angry, ale_walk_an_1_fin: 51 actors x 4 gaits in
                         # EWalk; formats/actors.py); keys that name nobody are their own group
-seed: ${seed}
-fold: 0                 # split=kfold: the test fold, 0..folds-1; all folds in one command:
-folds: 5                #   python train.py -m model=ecn_cpu data=ewalk data.split=kfold data.fold=0,1,2,3,4
-view_angles: [30, 110, 200, 300]
-jitter_angles: true
 batch_size: 32
-num_workers: 0
-projection: null
-channels: 3

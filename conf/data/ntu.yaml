@@ -3,7 +3,9 @@
 # NTU_RGBD_samples_with_missing_skeletons.txt. Camera-space metres at 30 fps, global trajectory
 # kept; not-tracked joints are masked. The first read is parallel with a progress bar and cached
 # in .ewarenet_cache/ (keyed by reader version, config, root folder and file contents).
-_target_: ewarenet.datamodules.forecast.ForecastDataModule
+defaults:
+  - base/forecast@_here_
+  - _self_
 name: ntu
 source:
   _target_: ewarenet.formats.ntu.read_ntu_dir
@@ -18,20 +20,9 @@ source:
   workers: 0            # 0 = one process per CPU
   progress: true
   cache_dir: ${paths.root_dir}/.ewarenet_cache
-fps: 30.0
-channels: 3             # coordinates per joint the data must have (3 = xyz)
-obs_frames: 30
-pred_frames: 30
-stride: 10
-coords: last_frame
 # NTU-60 cross-subject protocol: these performers train (10% of them validate), the rest test.
 # Use split=holdout (80/10/10 by performer) or split=paper (90/10) instead if you prefer.
 split:
   train_subjects: [P001, P002, P004, P005, P008, P009, P013, P014, P015, P016, P017, P018, P019, P025,
                    P027, P028, P031, P034, P035, P038]
   val: 0.1
-split_by: subject
-seed: ${seed}
-min_observed: 0.5
-batch_size: 64
-num_workers: 0

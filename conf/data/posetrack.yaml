@@ -3,7 +3,9 @@
 # y down) with the visibility mask; no depth is invented. There are no action labels: tracks are
 # kept when their root speed, in body heights per second, lies inside speed_band. The gate's
 # emotion network must then be a 2D one: python train.py data=posetrack data@ecn.data=synthetic_2d
-_target_: ewarenet.datamodules.forecast.ForecastDataModule
+defaults:
+  - base/forecast@_here_
+  - _self_
 name: posetrack
 source:
   _target_: ewarenet.formats.posetrack.read_posetrack_dir
@@ -19,15 +21,8 @@ source:
   workers: 0
   progress: true
   cache_dir: ${paths.root_dir}/.ewarenet_cache
-fps: 30.0
 channels: 2             # image-space x, y
 obs_frames: 16          # PoseTrack training videos annotate about 30 consecutive frames
 pred_frames: 14         # (16 in / 14 out, as the SoMoF benchmark)
 stride: 2
-coords: last_frame
-split: holdout
 split_by: sequence      # by video: PoseTrack18 has no identity across videos
-seed: ${seed}
-min_observed: 0.5
-batch_size: 64
-num_workers: 0
