@@ -5,6 +5,8 @@ defaults:
   - trainer: cpu
   - data@ecn.data: synthetic  # the emotion network's data and model, for forecasters whose
   - model@ecn.model: ecn_cpu  # emotion_source is ecn and that have no ecn_path yet
+  - callbacks: default        # checkpoints (best + last), learning rate, run identity
+  - logger: tensorboard       # tensorboard | csv | none
   - _self_
   - experiment: null
 

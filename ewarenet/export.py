@@ -103,16 +103,40 @@ def save_artifact(module: nn.Module, manifest: dict, out_dir: str | Path, name: 
     scripted = torch.jit.script(module.eval())
     path = out / f"{name}.pt"
     torch.jit.save(scripted, str(path), _extra_files={"manifest.json": json.dumps(manifest, indent=1)})
-    index_path = out / "manifest.json"
-    index = json.loads(index_path.read_text()) if index_path.is_file() else {}
-    index[path.name] = manifest
-    index_path.write_text(json.dumps(index, indent=1))
+    add_to_index(out, path.name, manifest)
     return path
+
+
+def add_to_index(out_dir: str | Path, name: str, manifest: dict) -> None:
+    """Enter (or replace) ``name``'s manifest in the export folder's ``manifest.json``."""
+    index_path = Path(out_dir) / "manifest.json"
+    index = json.loads(index_path.read_text()) if index_path.is_file() else {}
+    index[name] = manifest
+    index_path.write_text(json.dumps(index, indent=1))
 
 
 def export_emotion_net(net: EmotionNet, out_dir: str | Path, *, fps: float | None, extra: dict | None = None) -> Path:
     net = net.cpu().eval()
     return save_artifact(EmotionArtifact(net), emotion_manifest(net, fps=fps, extra=extra), out_dir, "ecn")
+
+
+def emotion_parity(net: EmotionNet, path: str | Path) -> float:
+    """Check the exported artifact against the eager network on random gaits; fail loudly on mismatch."""
+    module, _ = load_artifact(path)
+    gaits = torch.randn(4, 60, 16, net.in_channels, generator=torch.Generator().manual_seed(0))
+    with torch.no_grad():
+        eager = split_probabilities(net.eval()(gaits))
+        scripted = module(gaits)
+    diff = max(float((a - b).abs().max()) for a, b in zip(eager, scripted))
+    if diff > 1e-5:
+        raise RuntimeError(f"exported {path} disagrees with the eager model (max abs diff {diff:g})")
+    return diff
+
+
+def export_emotion(net: EmotionNet, out_dir: str | Path, *, fps: float | None, extra: dict | None = None) -> dict:
+    """``ecn.pt`` of a trained emotion network, checked against it: {"path", "max_abs_diff_vs_eager"}."""
+    path = export_emotion_net(net, out_dir, fps=fps, extra=extra)
+    return {"path": path, "max_abs_diff_vs_eager": emotion_parity(net, path)}
 
 
 def load_artifact(path: str | Path) -> tuple[torch.jit.ScriptModule, dict]:
@@ -301,14 +325,50 @@ def intent_manifest(*, name: str, obs_frames: int, pred_frames: int, channels: i
             "normalisation": stats, **(extra or {})}
 
 
-def export_intent(task, out_dir: str | Path, *, coords: str, fps: float, stats: dict,
+def export_intent(forecaster: nn.Module, norm_mean: torch.Tensor, norm_std: torch.Tensor, out_dir: str | Path, *,
+                  obs_frames: int, pred_frames: int, coords: str, fps: float, stats: dict,
                   emotion_net: nn.Module | None, extra: dict | None = None) -> dict[str, Path]:
-    """Write ``forecaster.pt`` and ``intent.pt`` for a trained ForecastTask."""
-    hp = task.hparams
-    intent = IntentArtifact(task.model.cpu().eval(), task.norm_mean.cpu(), task.norm_std.cpu(),
-                            obs_frames=hp.obs_frames, channels=hp.channels, coords=coords, emotion_net=emotion_net)
-    common = dict(obs_frames=hp.obs_frames, pred_frames=hp.pred_frames, channels=hp.channels, fps=fps,
-                  coords=coords, stats=stats, has_ecn=intent.has_ecn, resolution=intent.resolution, extra={"model": dict(hp.model), **(extra or {})})
+    """Write ``forecaster.pt`` and ``intent.pt`` for a trained forecasting model, which sees coordinates
+    normalised by ``norm_mean`` / ``norm_std`` (16 x C); ``stats`` is that normalisation's record."""
+    intent = IntentArtifact(forecaster.cpu().eval(), norm_mean.cpu(), norm_std.cpu(), obs_frames=obs_frames,
+                            channels=int(norm_mean.shape[-1]), coords=coords, emotion_net=emotion_net)
+    common = dict(obs_frames=obs_frames, pred_frames=pred_frames, channels=int(norm_mean.shape[-1]), fps=fps,
+                  coords=coords, stats=stats, has_ecn=intent.has_ecn, resolution=intent.resolution, extra=extra)
     return {"forecaster": save_artifact(ForecasterArtifact(intent), intent_manifest(name="forecaster", **common),
                                         out_dir, "forecaster"),
             "intent": save_artifact(intent, intent_manifest(name="intent", **common), out_dir, "intent")}
+
+
+def deploys_emotion_net(emotion_source: str, ecn_path: str | None) -> bool:
+    """Whether intent.pt carries an emotion network: the gate was trained on the ECN's output (ecn),
+    or on labels that the ECN stands in for once deployed (labels + an existing ecn_path). With
+    neither, intent.pt reports uniform emotion (its manifest says so)."""
+    return emotion_source == "ecn" or (emotion_source == "labels" and bool(ecn_path) and Path(ecn_path).is_file())
+
+
+def copy_emotion_net(ecn_path: str | Path, out_dir: str | Path, channels: int) -> nn.Module:
+    """Load the emotion network a forecaster's gate reads and place it beside the forecaster's
+    artifacts as ``ecn.pt`` (with its manifest in the index): the module intent.pt embeds."""
+    import shutil
+
+    emotion_net, manifest = load_artifact(ecn_path)
+    if manifest.get("C", 3) != channels:
+        raise ValueError(f"{ecn_path} takes C = {manifest.get('C', 3)} coordinates, the forecasting data "
+                         f"have C = {channels}; for 2D data train it with data@ecn.data=synthetic_2d")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    if Path(ecn_path).resolve() != (out / "ecn.pt").resolve():
+        shutil.copy(ecn_path, out / "ecn.pt")
+        add_to_index(out, "ecn.pt", manifest)
+    return emotion_net
+
+
+def export_forecaster(forecaster: nn.Module, norm_mean: torch.Tensor, norm_std: torch.Tensor, out_dir: str | Path, *,
+                      emotion_source: str, ecn_path: str | None, obs_frames: int, pred_frames: int, coords: str,
+                      fps: float, stats: dict, extra: dict | None = None) -> dict[str, Path]:
+    """A trained forecaster's artifacts: ``forecaster.pt`` and ``intent.pt``, the latter with the
+    emotion network its gate reads inside (also copied beside them as ``ecn.pt``)."""
+    emotion_net = copy_emotion_net(ecn_path, out_dir, int(norm_mean.shape[-1])) \
+        if deploys_emotion_net(emotion_source, ecn_path) else None
+    return export_intent(forecaster, norm_mean, norm_std, out_dir, obs_frames=obs_frames, pred_frames=pred_frames,
+                         coords=coords, fps=fps, stats=stats, emotion_net=emotion_net, extra=extra)

@@ -5,10 +5,15 @@ run claims an empty directory atomically (so two runs started together can never
 resumed run keeps the directory's identity. Every file the run writes that ``evaluate.py`` combines
 - ``config.yaml``, ``split.json``, ``metrics.json`` and each checkpoint - carries the ``run_id``, so
 a checkpoint can be checked against the config and split it is evaluated with.
+
+Also here: what identifies a run's computation (``config_hash``), the resume rules, and the files a
+run writes besides its checkpoints (``config.yaml``, ``split.json``, ``metrics.json``).
 """
 from __future__ import annotations
 
+import hashlib
 import json
+import logging
 import os
 import secrets
 import socket
@@ -20,6 +25,14 @@ RUN_FILE = "run.json"
 # what a run leaves in its directory: any of them means the directory is taken
 RUN_OUTPUTS = (RUN_FILE, "config.yaml", "metrics.json", "split.json", "checkpoints", "export")
 CHECKPOINT_KEY = "ewarenet_run"      # where a checkpoint carries its run's identity
+# keys that do not change what a run computes: excluded from the config hash (the logger and the
+# callbacks record a run; which checkpoint is tested is the hashed ``checkpoint`` key)
+_NOT_HASHED = ("seed", "paths", "resume", "test", "export", "choices", "hydra", "experiment_supports",
+               "callbacks", "logger")
+# the k-fold test fold: like the seed, runs differing only in it are one row (mean +- std over folds)
+_NOT_HASHED_DATA = ("fold",)
+
+log = logging.getLogger(__name__)
 
 # one per process: Hydra resolves hydra.run.dir / hydra.sweep.dir once, and DDP ranks are handed
 # the resolved directory, so every rank of a run agrees on it
@@ -108,3 +121,97 @@ def check_checkpoint(path: str | Path) -> dict:
 def checkpoint_run_id(path: str | Path) -> str | None:
     """The run_id a checkpoint was saved with (None for checkpoints from before run identities)."""
     return (check_checkpoint(path).get(CHECKPOINT_KEY) or {}).get("run_id")
+
+
+# --- what a run computes, and resuming it ---------------------------------------------------------
+
+def config_hash(cfg) -> str:
+    """Identifies what a run computes, apart from its seed and k-fold fold: runs differing only in
+    those share it."""
+    from omegaconf import OmegaConf
+
+    c = OmegaConf.create(OmegaConf.to_container(cfg, resolve=False))
+    c.seed = 0                      # everything interpolated from ${seed} drops out with it
+    c = OmegaConf.to_container(c, resolve=True)
+    for k in _NOT_HASHED:
+        c.pop(k, None)
+    for k in _NOT_HASHED_DATA:
+        c.get("data", {}).pop(k, None)
+    c.get("model", {}).pop("ecn_path", None)     # where stage 1 wrote its artifact, not what it is
+    return hashlib.sha1(json.dumps(c, sort_keys=True, default=str).encode()).hexdigest()[:10]
+
+
+def resume_checkpoint(resume, run_dir: Path, after_stage_1: bool = False) -> str | None:
+    """``resume``: false | true (this run directory's last.ckpt) | a .ckpt path. ``after_stage_1``: a
+    pipeline whose stage 1 just trained or was reused; with resume=true and no main last.ckpt yet it
+    was interrupted during stage 1, so its main stage starts fresh."""
+    if not is_resume(resume):
+        return None
+    last = Path(run_dir) / "checkpoints" / "last.ckpt"
+    if resume in (True, "true", "True") and after_stage_1 and not last.is_file():
+        return None
+    path = last if resume in (True, "true", "True") else Path(str(resume))
+    if not path.is_file():
+        raise FileNotFoundError(f"resume={resume!r}: no checkpoint at {path}. To continue an interrupted run, "
+                                "start it again with the same hydra.run.dir and resume=true")
+    check_checkpoint(path)      # a cut-off file fails here, by name, not inside fit
+    return str(path)
+
+
+# --- the files of a run -------------------------------------------------------------------------
+
+def is_rank_zero() -> bool:
+    """The process that writes the run's files (DDP starts the others with these variables set)."""
+    return int(os.environ.get("LOCAL_RANK", 0)) == 0 and int(os.environ.get("NODE_RANK", 0)) == 0
+
+
+def start_run(run_dir: Path, cfg, parent: str | None = None) -> str | None:
+    """Claim ``run_dir`` and write its ``config.yaml``: the run_id. Rank 0 claims the directory before
+    DDP starts the other ranks, which re-enter train() and find it claimed."""
+    if not is_rank_zero():
+        return (read_identity(run_dir) or {}).get("run_id")
+    run_id = claim_run_dir(run_dir, cfg.resume, parent)["run_id"]
+    write_config(run_dir, cfg, run_id)
+    return run_id
+
+
+def write_config(run_dir: Path, cfg, run_id: str | None) -> None:
+    """The resolved config, with the run_id that evaluate.py matches against the checkpoint and split."""
+    from omegaconf import OmegaConf
+
+    (Path(run_dir) / "config.yaml").write_text(
+        OmegaConf.to_yaml({**OmegaConf.to_container(cfg, resolve=True), "run_id": run_id}))
+
+
+def run_record(cfg, run_id: str | None) -> dict:
+    """The head of metrics.json: which run, which seed, which computation, which options."""
+    from omegaconf import OmegaConf
+
+    return {"run_id": run_id, "seed": int(cfg.seed), "config_hash": config_hash(cfg),
+            "choices": OmegaConf.to_container(cfg.choices, resolve=True)}
+
+
+def environment() -> dict:
+    """What a bit-for-bit repeat of the run needs besides its config: CPU kernels reduce in an order
+    that depends on the thread count, so a run with other threads gives (slightly) other numbers."""
+    import platform
+
+    import torch
+
+    return {"torch": torch.__version__, "threads": torch.get_num_threads(), "machine": platform.machine(),
+            "deterministic": torch.are_deterministic_algorithms_enabled()}
+
+
+def write_split(run_dir: Path, datamodule, run_id: str | None) -> dict:
+    """``split.json`` (which gait went where); returns the data report that metrics.json keeps."""
+    (Path(run_dir) / "split.json").write_text(json.dumps({"run_id": run_id, **datamodule.split_record()}, indent=1))
+    return datamodule.report
+
+
+def finish_run(run_dir: Path, metrics: dict, t0: float) -> dict:
+    metrics["wall_time_s"] = round(time.time() - t0, 1)
+    (Path(run_dir) / "metrics.json").write_text(json.dumps(metrics, indent=1))
+    log.info("run directory: %s", run_dir)
+    if "test" in metrics:
+        log.info("test metrics: %s", json.dumps(metrics["test"], indent=1))
+    return metrics

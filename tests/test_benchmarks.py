@@ -61,7 +61,7 @@ def test_intent_benchmark_runs_with_an_exported_artifact(tmp_path):
     task = ForecastTask({"name": "transformer", "d_model": 16, "heads": 2, "enc_layers": 1, "dec_layers": 1,
                          "ff": 32}, obs_frames=30, pred_frames=10)
     stats = {"position_mean": torch.zeros(16, 3).tolist(), "position_std": torch.full((16, 3), 0.35).tolist()}
-    path = export_intent(task, tmp_path / "export", coords="last_frame", fps=30.0, stats=stats,
-                         emotion_net=None)["intent"]
+    path = export_intent(task.model, task.norm_mean, task.norm_std, tmp_path / "export", obs_frames=30, pred_frames=10,
+                         coords="last_frame", fps=30.0, stats=stats, emotion_net=None)["intent"]
     out = run_benchmark("bench_intent.py", "--artifact", str(path), cwd=tmp_path)
     assert_measured(out, MEASURED["bench_intent.py"] + [re.escape(str(path)) + rf": N = 2: {NUM} / "])

@@ -30,7 +30,8 @@ def export_dir(tmp_path_factory):
     task.norm_mean.copy_(torch.randn(16, 3) * 0.1)
     task.norm_std.copy_(torch.rand(16, 3) + 0.5)
     ecn, _ = load_artifact(out / "ecn.pt")
-    export_intent(task, out, coords="last_frame", fps=30.0, stats=_stats(3), emotion_net=ecn, extra=EXTRA)
+    export_intent(task.model, task.norm_mean, task.norm_std, out, obs_frames=8, pred_frames=4, coords="last_frame",
+                  fps=30.0, stats=_stats(3), emotion_net=ecn, extra=EXTRA)
     return out
 
 

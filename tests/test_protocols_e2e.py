@@ -63,7 +63,7 @@ def test_kfold_runs_give_one_row_over_folds_and_paper_rows_are_marked(train_cfg,
 
 
 def test_the_fold_is_not_hashed_but_the_protocol_is(train_cfg):
-    from train import config_hash
+    from ewarenet.runs import config_hash
 
     def h(*extra):
         return config_hash(train_cfg(["model=ecn_cpu", "data=ewalk", "data.split=kfold", *extra]))

@@ -108,3 +108,9 @@ class EmotionTask(L.LightningModule):
 
     def configure_optimizers(self):
         return build_optimizer(self.parameters(), self.hparams.optim, self.hparams.scheduler)
+
+    def export(self, out_dir, datamodule, extra: dict | None = None) -> dict:
+        """``ecn.pt`` of this network, checked against it (see ewarenet.export.export_emotion)."""
+        from ewarenet.export import export_emotion
+
+        return export_emotion(self.net, out_dir, fps=datamodule.fps, extra=extra)

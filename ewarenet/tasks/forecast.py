@@ -215,3 +215,14 @@ class ForecastTask(L.LightningModule):
             return None
         return build_optimizer(self.parameters(), self.hparams.optim or {"name": "adamw", "lr": 1e-3},
                                self.hparams.scheduler)
+
+    def export(self, out_dir, datamodule, extra: dict | None = None) -> dict:
+        """``forecaster.pt`` and ``intent.pt`` of this model, in the datamodule's coordinate frame and with
+        its normalisation (see ewarenet.export.export_forecaster)."""
+        from ewarenet.export import export_forecaster
+
+        hp = self.hparams
+        return export_forecaster(self.model, self.norm_mean, self.norm_std, out_dir, emotion_source=hp.emotion_source,
+                                 ecn_path=hp.ecn_path, obs_frames=hp.obs_frames, pred_frames=hp.pred_frames,
+                                 coords=datamodule.coords, fps=datamodule.fps, stats=datamodule.stats,
+                                 extra={"model": dict(hp.model), **(extra or {})})
