@@ -59,6 +59,9 @@ def test_intent_pipeline_roundtrip(train_cfg, tmp_path):
     export = run / "export"
     index = json.loads((export / "manifest.json").read_text())
     assert sorted(index) == ["ecn.pt", "forecaster.pt", "intent.pt"]
+    run_id = json.loads((run / "run.json").read_text())["run_id"]      # as README promises: every manifest
+    assert index["intent.pt"]["run_id"] == index["forecaster.pt"]["run_id"] == run_id
+    assert index["ecn.pt"]["run_id"] == json.loads((run / "ecn" / "run.json").read_text())["run_id"]   # stage 1's
     man = index["intent.pt"]
     assert man["T_obs"] == 30 and man["T_pred"] == 20 and man["C"] == 3 and man["fps"] == 30.0
     assert man["emotions"] == ["happy", "sad", "angry", "neutral"] and len(man["normalisation"]["position_std"]) == 16
