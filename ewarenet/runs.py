@@ -160,14 +160,21 @@ def resume_checkpoint(resume, run_dir: Path, after_stage_1: bool = False) -> str
 
 # --- the files of a run -------------------------------------------------------------------------
 
+# where a process learns its rank: Lightning's own DDP launcher sets LOCAL_RANK / NODE_RANK for the
+# processes it starts; under SLURM (hydra/launcher=submitit_slurm with tasks_per_node > 1) srun
+# starts every rank at once and names it SLURM_PROCID
+_RANK_VARIABLES = ("LOCAL_RANK", "NODE_RANK", "SLURM_PROCID")
+
+
 def is_rank_zero() -> bool:
-    """The process that writes the run's files (DDP starts the others with these variables set)."""
-    return int(os.environ.get("LOCAL_RANK", 0)) == 0 and int(os.environ.get("NODE_RANK", 0)) == 0
+    """The process that writes the run's files."""
+    return all(int(os.environ.get(v, 0)) == 0 for v in _RANK_VARIABLES)
 
 
 def start_run(run_dir: Path, cfg, parent: str | None = None) -> str | None:
-    """Claim ``run_dir`` and write its ``config.yaml``: the run_id. Rank 0 claims the directory before
-    DDP starts the other ranks, which re-enter train() and find it claimed."""
+    """Claim ``run_dir`` and write its ``config.yaml``: the run_id. The other ranks of a DDP run write
+    nothing; they take the identity if rank 0 claimed it already (Lightning's launcher starts them after
+    the claim, srun at the same time)."""
     if not is_rank_zero():
         return (read_identity(run_dir) or {}).get("run_id")
     run_id = claim_run_dir(run_dir, cfg.resume, parent)["run_id"]
