@@ -3,6 +3,11 @@
 An artifact is ``<name>.pt``: TorchScript with its manifest embedded as the extra file
 ``manifest.json``, so the file alone says what it expects and returns. The export folder's
 ``manifest.json`` indexes every artifact in it: ``{"ecn.pt": {...}, "intent.pt": {...}}``.
+
+Each artifact is a checking wrapper (``EmotionArtifact``, ``IntentArtifact``, ``ForecasterArtifact``:
+shapes, NaN, precision, a non-finite result raise a readable error) around a pure-tensor core
+(``EmotionCore``, ``IntentCore``, ``ForecasterCore``); the ``.onnx`` twins (``ewarenet.export_onnx``)
+hold the same cores, their checks done by the consumer's loader.
 """
 from __future__ import annotations
 
@@ -16,7 +21,7 @@ from torch import nn
 
 import ewarenet
 from ewarenet.embedding import DEGREES_PER_GROUP, NUM_VIEW_GROUPS
-from ewarenet.models.baselines import fill_unobserved, last_observed
+from ewarenet.frame import ForecastFrame, working_precision
 from ewarenet.models.ecn import EmotionNet, split_probabilities
 from ewarenet.contract.manifest import MANIFEST_FORMAT   # one definition: what consumers validate against
 from ewarenet.skeleton import EMOTIONS, JOINTS, NUM_JOINTS, PARENTS
@@ -30,11 +35,6 @@ EPS_FLOAT64 = torch.finfo(torch.float64).eps
 RESOLUTION_SHARE = 0.01
 
 
-def working_precision(gaits: torch.Tensor) -> torch.Tensor:
-    """float64 input stays float64 (so a world origin can be subtracted exactly); anything else is float32."""
-    return gaits if gaits.dtype == torch.float64 else gaits.float()
-
-
 def spacing(x: torch.Tensor) -> float:
     """Float spacing of the largest coordinate in ``x`` in its own dtype (float32 or float64)."""
     # literals: TorchScript can neither call torch.finfo nor close over globals (EPS_FLOAT64, EPS_FLOAT32)
@@ -42,17 +42,31 @@ def spacing(x: torch.Tensor) -> float:
     return float(x.abs().amax()) * eps
 
 
-class EmotionArtifact(nn.Module):
-    """Raw gaits ``(N, T, 16, 3)`` -> (emotion probabilities ``(N, 4)``, view-group probabilities ``(N, 4)``).
+class EmotionCore(nn.Module):
+    """The emotion artifact's pure-tensor computation (no checks: what ``ecn.onnx`` holds): gaits
+    ``(N, T, 16, C)`` -> (emotion probabilities, view-group probabilities). Each gait is first moved
+    to its first frame's root in the input's precision (the embedding's per-sample min-max makes the
+    network blind to a constant shift), so world coordinates far from the origin keep their detail
+    when the network casts to float32."""
 
-    Validates its input and raises a readable RuntimeError instead of failing deep inside a conv.
-    float32 or float64 input: each gait is first moved to its first frame's root in the input's
-    precision (the embedding's per-sample min-max makes the network blind to a constant shift), so
-    world coordinates far from the origin keep their detail when the network casts to float32."""
+    def __init__(self, net: nn.Module):
+        super().__init__()
+        self.net = net
+
+    def forward(self, gaits: torch.Tensor) -> Tuple[torch.Tensor, torch.Tensor]:
+        g = working_precision(gaits)
+        return split_probabilities(self.net((g - g[:, :1, :1]).float()))
+
+
+class EmotionArtifact(nn.Module):
+    """``ecn.pt``: raw gaits ``(N, T, 16, C)`` -> (emotion probabilities ``(N, 4)``, view-group
+    probabilities ``(N, 4)``); float32 or float64 input (see ``EmotionCore``).
+
+    Validates its input and raises a readable RuntimeError instead of failing deep inside a conv."""
 
     def __init__(self, net: EmotionNet):
         super().__init__()
-        self.net = net
+        self.core = EmotionCore(net)
         self.channels = net.in_channels
 
     def forward(self, gaits: torch.Tensor) -> Tuple[torch.Tensor, torch.Tensor]:
@@ -63,8 +77,7 @@ class EmotionArtifact(nn.Module):
             raise RuntimeError("ecn.pt needs at least one gait of at least one frame, got " + str(list(gaits.shape)))
         if not bool(torch.isfinite(gaits).all()):
             raise RuntimeError("ecn.pt: gaits contain NaN or inf coordinates; fill or drop unobserved joints first")
-        g = working_precision(gaits)
-        emotion, view = split_probabilities(self.net((g - g[:, :1, :1]).float()))
+        emotion, view = self.core(gaits)
         if not bool(torch.isfinite(emotion).all()) or not bool(torch.isfinite(view).all()):
             raise RuntimeError("ecn.pt produced NaN or inf probabilities: coordinates too large for float32 "
                                "(largest " + str(float(gaits.abs().amax())) + "); use metres or pixels")
@@ -103,16 +116,29 @@ def save_artifact(module: nn.Module, manifest: dict, out_dir: str | Path, name: 
     scripted = torch.jit.script(module.eval())
     path = out / f"{name}.pt"
     torch.jit.save(scripted, str(path), _extra_files={"manifest.json": json.dumps(manifest, indent=1)})
-    index_path = out / "manifest.json"
-    index = json.loads(index_path.read_text()) if index_path.is_file() else {}
-    index[path.name] = manifest
-    index_path.write_text(json.dumps(index, indent=1))
+    add_to_index(path, manifest)
     return path
 
 
-def export_emotion_net(net: EmotionNet, out_dir: str | Path, *, fps: float | None, extra: dict | None = None) -> Path:
+def add_to_index(path: Path, manifest: dict) -> None:
+    """Record an artifact's manifest in its folder's ``manifest.json`` under the artifact's file name."""
+    index_path = path.parent / "manifest.json"
+    index = json.loads(index_path.read_text()) if index_path.is_file() else {}
+    index[path.name] = manifest
+    index_path.write_text(json.dumps(index, indent=1))
+
+
+def export_emotion_net(net: EmotionNet, out_dir: str | Path, *, fps: float | None, extra: dict | None = None,
+                       onnx: bool = True) -> Path:
+    """Write ``ecn.pt`` (and, with ``onnx``, ``ecn.onnx`` where the onnx extra is installed)."""
+    from ewarenet.export_onnx import export_emotion_onnx
+
     net = net.cpu().eval()
-    return save_artifact(EmotionArtifact(net), emotion_manifest(net, fps=fps, extra=extra), out_dir, "ecn")
+    artifact, manifest = EmotionArtifact(net), emotion_manifest(net, fps=fps, extra=extra)
+    path = save_artifact(artifact, manifest, out_dir, "ecn")
+    if onnx:
+        export_emotion_onnx(artifact.core, manifest, out_dir)
+    return path
 
 
 def load_artifact(path: str | Path) -> tuple[torch.jit.ScriptModule, dict]:
@@ -122,15 +148,52 @@ def load_artifact(path: str | Path) -> tuple[torch.jit.ScriptModule, dict]:
     return module.eval(), json.loads(files["manifest.json"] or "{}")
 
 
+class IntentCore(nn.Module):
+    """The intent artifact's pure-tensor computation (no checks: what ``intent.onnx`` and
+    ``forecaster.onnx`` hold; ``intent.pt`` and ``forecaster.pt`` wrap it in their checks).
+
+    ``forward(gaits, mask) -> (emotion, view, future)``; ``forecast(gaits, mask, emotion) -> future``.
+    The forecaster's coordinate frame and normalisation are ``frame`` (``ewarenet.frame``, as in
+    training): the origin is found, subtracted and added back in the input's precision; the
+    networks see float32 coordinates relative to it. The emotion network (any module mapping gaits to
+    (emotion, view) probabilities) sees the gaits relative to the last observed root."""
+
+    def __init__(self, forecaster: nn.Module, frame: ForecastFrame, emotion_net: nn.Module | None):
+        super().__init__()
+        self.forecaster, self.frame = forecaster, frame
+        self.has_ecn = emotion_net is not None
+        self.emotion_net = emotion_net if self.has_ecn else NoEmotion()
+
+    def forecast(self, gaits: torch.Tensor, mask: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
+        x, origin = self.frame.encode(gaits, mask)
+        return self.frame.decode(self.forecaster(x, mask, emotion), origin)
+
+    def forward(self, gaits: torch.Tensor, mask: torch.Tensor) -> Tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        emotion, view = self.emotion_net(self.frame.emotion_input(gaits, mask))
+        return emotion, view, self.forecast(gaits, mask, emotion)
+
+
+class ForecasterCore(nn.Module):
+    """``forecaster.onnx``'s computation: (gaits, mask, emotion) -> future (an IntentCore without its ECN)."""
+
+    def __init__(self, intent: IntentCore):
+        super().__init__()
+        self.intent = intent
+
+    def forward(self, gaits: torch.Tensor, mask: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
+        return self.intent.forecast(gaits, mask, emotion)
+
+
 class IntentArtifact(nn.Module):
-    """Observed gaits ``(N, T_obs, 16, C)`` (+ optional mask ``(N, T_obs, 16)``) ->
+    """``intent.pt``: observed gaits ``(N, T_obs, 16, C)`` (+ optional mask ``(N, T_obs, 16)``) ->
     (emotion probabilities ``(N, 4)``, view-group probabilities ``(N, 4)``, future gaits
     ``(N, T_pred, 16, C)``), in the coordinates the gaits were given in.
 
-    Inside: the emotion network (``ecn.pt``, or any module mapping gaits to (emotion, view)
-    probabilities) when there is one for these coordinates, the forecaster's coordinate frame, its
-    normalisation and its decoding. Without an emotion network (``emotion_net=None``, e.g. 2D data)
-    emotion and view are uniform and the forecaster gets a uniform emotion.
+    Inside (``core``, an ``IntentCore``): the emotion network (``ecn.pt``'s, or any module mapping
+    gaits to (emotion, view) probabilities) when there is one for these coordinates, the
+    forecaster's coordinate frame with its normalisation (``ewarenet.frame``, as in training) and
+    the forecaster. Without an emotion network (``emotion_net=None``, e.g. 2D data) emotion and view
+    are uniform and the forecaster gets a uniform emotion.
 
     Precision: float64 gaits give a float64 future, any other dtype a float32 one. The origin of the
     forecaster's frame (the last observed root) is found and subtracted in the input's precision and
@@ -144,16 +207,11 @@ class IntentArtifact(nn.Module):
     def __init__(self, forecaster: nn.Module, norm_mean: torch.Tensor, norm_std: torch.Tensor, *,
                  obs_frames: int, channels: int, coords: str, emotion_net: nn.Module | None):
         super().__init__()
-        if coords not in ("last_frame", "global", "root_relative"):
-            raise ValueError(f"unknown coords {coords!r}")
-        self.forecaster = forecaster
-        self.register_buffer("norm_mean", norm_mean.detach().clone().float())
-        self.register_buffer("norm_std", norm_std.detach().clone().float())
+        self.core = IntentCore(forecaster, ForecastFrame(coords, norm_mean, norm_std), emotion_net)
         self.resolution = RESOLUTION_SHARE * float(norm_std.float().mean())
         self.obs_frames, self.channels = int(obs_frames), int(channels)
         self.coords = coords
         self.has_ecn = emotion_net is not None
-        self.emotion_net = emotion_net if self.has_ecn else NoEmotion()
 
     def _check(self, gaits: torch.Tensor, mask: Optional[torch.Tensor]) -> torch.Tensor:
         if gaits.dim() != 4 or gaits.size(2) != 16 or gaits.size(3) != self.channels:
@@ -180,9 +238,12 @@ class IntentArtifact(nn.Module):
         if self.coords != "global" and not bool(m[:, :, 0].any(1).all()):
             raise RuntimeError("a pedestrian's root (joint 0) is unobserved in every frame; the forecaster's "
                                "coordinates are relative to it")
-        self._check_resolution(self._observed(working_precision(gaits), m), "the observed gaits",
-                               "subtract a local origin first" if gaits.dtype == torch.float64
+        g = ForecastFrame.observed(gaits, m)
+        self._check_resolution(g, "the observed gaits", "subtract a local origin first" if gaits.dtype == torch.float64
                                else "pass float64 gaits (or subtract a local origin first)")
+        if self.coords == "global":             # the network sees the coordinates themselves, in float32
+            self._check_resolution(g.float(), "the coordinates the forecaster sees (coords=global: the input "
+                                   "itself, in float32)", "subtract a local origin first")
         return m
 
     def _check_resolution(self, x: torch.Tensor, what: str, fix: str) -> None:
@@ -195,44 +256,17 @@ class IntentArtifact(nn.Module):
                                + " (1 % of its training coordinates' spread): " + fix)
 
     @staticmethod
-    def _observed(gaits: torch.Tensor, m: torch.Tensor) -> torch.Tensor:
-        return torch.where(m.unsqueeze(-1), gaits, torch.zeros_like(gaits))
-
-    def _origins(self, g: torch.Tensor, m: torch.Tensor) -> Tuple[torch.Tensor, torch.Tensor]:
-        """(origin subtracted from the input, origin added to the output), in the input's precision."""
-        last_root = last_observed(g[:, :, :1], m[:, :, :1]).unsqueeze(1)        # (N, 1, 1, C)
-        if self.coords == "last_frame":      # the root where it was last seen, as the training windows
-            return last_root, last_root
-        if self.coords == "root_relative":   # per frame where seen, else where last seen (as training);
-            # pose only, so the future is placed at the last observed root
-            return torch.where(m[:, :, :1].unsqueeze(-1), g[:, :, :1], last_root), last_root
-        zero = torch.zeros_like(last_root)
-        return zero, zero
-
-    def predict(self, gaits: torch.Tensor, m: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
-        g = self._observed(working_precision(gaits), m)
-        origin_in, origin_out = self._origins(g, m)
-        rel = g - origin_in                     # exact enough in the input's precision ...
-        if self.coords == "global":             # ... the network sees the coordinates themselves
-            self._check_resolution(rel.float(), "the coordinates the forecaster sees (coords=global: the input "
-                                   "itself, in float32)", "subtract a local origin first")
-        x = (rel.float() - self.norm_mean) / self.norm_std
-        y = self.forecaster(x, m, emotion) * self.norm_std + self.norm_mean
-        future = y.to(g.dtype) + origin_out     # ... and the origin comes back in it
+    def _check_future(future: torch.Tensor, gaits: torch.Tensor) -> torch.Tensor:
         if not bool(torch.isfinite(future).all()):
             raise RuntimeError("the forecaster produced NaN or inf (largest input coordinate "
-                               + str(float(g.abs().amax())) + "); check the input's units and scale")
+                               + str(float(working_precision(gaits).abs().amax())) + "); check the input's units and scale")
         return future
 
     def forward(self, gaits: torch.Tensor, mask: Optional[torch.Tensor] = None
                 ) -> Tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         m = self._check(gaits, mask)
-        g = self._observed(working_precision(gaits), m)
-        last_root = last_observed(g[:, :, :1], m[:, :, :1]).unsqueeze(1)
-        # the emotion network is blind to a constant shift (its embedding's per-sample min-max), so it
-        # gets the gaits relative to the last observed root, subtracted before the cast to float32
-        emotion, view = self.emotion_net(fill_unobserved(g - last_root, m).float())
-        return emotion, view, self.predict(gaits, m, emotion)
+        emotion, view, future = self.core(gaits, m)
+        return emotion, view, self._check_future(future, gaits)
 
 
 class ForecasterArtifact(nn.Module):
@@ -249,7 +283,7 @@ class ForecasterArtifact(nn.Module):
         if not bool(torch.isfinite(emotion).all()) or bool((emotion < 0).any()) or \
                 bool(((emotion.sum(1) - 1.0).abs() > 1e-3).any()):
             raise RuntimeError("emotion must hold probabilities: finite, >= 0, each row summing to 1")
-        return self.intent.predict(gaits, m, emotion.float())
+        return self.intent._check_future(self.intent.core.forecast(gaits, m, emotion.float()), gaits)
 
 
 class NoEmotion(nn.Module):
@@ -302,13 +336,25 @@ def intent_manifest(*, name: str, obs_frames: int, pred_frames: int, channels: i
 
 
 def export_intent(task, out_dir: str | Path, *, coords: str, fps: float, stats: dict,
-                  emotion_net: nn.Module | None, extra: dict | None = None) -> dict[str, Path]:
-    """Write ``forecaster.pt`` and ``intent.pt`` for a trained ForecastTask."""
+                  emotion_net: nn.Module | None, extra: dict | None = None, onnx: bool = True) -> dict[str, Path]:
+    """Write ``forecaster.pt`` and ``intent.pt`` for a trained ForecastTask, and (with ``onnx``) their
+    ``.onnx`` where the onnx extra is installed (``intent.onnx`` only with an eager ``emotion_net`` or none; see
+    ``ewarenet.export_onnx``). Returns the paths written: ``forecaster``, ``intent``, ``*_onnx``."""
     hp = task.hparams
+    if task.frame.coords != coords:
+        raise ValueError(f"the task was trained in coords={task.frame.coords!r}, not coords={coords!r}")
     intent = IntentArtifact(task.model.cpu().eval(), task.norm_mean.cpu(), task.norm_std.cpu(),
                             obs_frames=hp.obs_frames, channels=hp.channels, coords=coords, emotion_net=emotion_net)
     common = dict(obs_frames=hp.obs_frames, pred_frames=hp.pred_frames, channels=hp.channels, fps=fps,
                   coords=coords, stats=stats, has_ecn=intent.has_ecn, resolution=intent.resolution, extra={"model": dict(hp.model), **(extra or {})})
-    return {"forecaster": save_artifact(ForecasterArtifact(intent), intent_manifest(name="forecaster", **common),
-                                        out_dir, "forecaster"),
-            "intent": save_artifact(intent, intent_manifest(name="intent", **common), out_dir, "intent")}
+    manifests = {name: intent_manifest(name=name, **common) for name in ("forecaster", "intent")}
+    paths = {"forecaster": save_artifact(ForecasterArtifact(intent), manifests["forecaster"], out_dir, "forecaster"),
+             "intent": save_artifact(intent, manifests["intent"], out_dir, "intent")}
+    if not onnx:
+        return paths
+    from ewarenet.export_onnx import export_intent_onnx
+
+    # the ONNX graphs hold the pure-tensor core (no raise); an eager ecn's checks are left to the loader too
+    unchecked = emotion_net.core if isinstance(emotion_net, EmotionArtifact) else emotion_net
+    onnx = export_intent_onnx(IntentCore(intent.core.forecaster, intent.core.frame, unchecked), manifests, out_dir)
+    return {**paths, **{f"{name}_onnx": p for name, p in onnx.items()}}

@@ -3,7 +3,7 @@ import json
 import numpy as np
 import pytest
 
-from ewarenet.datamodules.forecast import ForecastDataModule, resample, transform
+from ewarenet.datamodules.forecast import ForecastDataModule, resample
 from ewarenet.records import GaitRecord, ReadResult
 from ewarenet.synthetic import synthetic_emotion_records
 
@@ -22,9 +22,11 @@ def test_windows_shapes_and_labels():
     # 120 frames, span 30, stride 15 -> starts 0, 15, ..., 90: 7 windows per track
     assert len(dm._data["train"]) == 7 * dm.report["tracks_per_split"]["train"]
     assert dm.report["selected_on_reported_split"] is False and "held-out test" in dm.report["protocol_note"]
-    # last_frame coords: the root of the last observed frame is the origin, the trajectory is kept
-    assert np.abs(item["obs"][-1, 0].numpy()).max() < 1e-6
-    assert np.abs(item["future"][-1, 0].numpy()).max() > 0.1
+    # windows come in the tracks' own coordinates (the task applies the frame): a slice of the track
+    k, start = dm._data["train"].windows[0]
+    track = dm._data["train"].tracks[k]
+    np.testing.assert_array_equal(item["obs"].numpy(), track[start:start + 20])
+    np.testing.assert_array_equal(item["future"].numpy(), track[start + 20:start + 30])
 
 
 def test_split_by_subject_never_shares_a_walk():
@@ -85,19 +87,6 @@ def test_tracks_at_another_fps_are_resampled_into_windows():
     dm.setup()
     x = dm._data["train"][0]["obs"].numpy()
     assert np.allclose(np.diff(x[:, 0, 0]), 2.0)         # 60 -> 30 fps: every other frame
-
-
-def test_coords_modes():
-    w = np.random.default_rng(0).normal(size=(15, 16, 3)).astype(np.float32)
-    assert np.allclose(transform(w, "global", 10), w)
-    assert np.allclose(transform(w, "last_frame", 10)[9, 0], 0)
-    assert np.allclose(transform(w, "root_relative", 10)[:, 0], 0)
-    m = np.ones((15, 16), bool)
-    m[8:10, 0] = False                          # root hidden in the last two observed frames
-    np.testing.assert_allclose(transform(w, "last_frame", 10, m), w - w[7, 0])
-    rr = transform(w, "root_relative", 10, m)
-    np.testing.assert_allclose(rr[8], w[8] - w[7, 0])    # hidden root: where it was last seen
-    np.testing.assert_allclose(rr[3], w[3] - w[3, 0])
 
 
 def test_ntu_style_cross_subject_split():

@@ -14,10 +14,13 @@ by name), cast to the manifest's ``dtype`` and checked against its ``shape`` (``
 are free sizes, the same wherever they appear). Bad input raises ValueError naming the file and
 the input; the artifact's own checks (NaN in observed joints, ...) come back as ValueError too.
 
-ONNX (the hook for the ONNX export): the manifest is the model's metadata property
+ONNX (written by ``ewarenet.export_onnx``): the manifest is the model's metadata property
 ``manifest.json`` (``onnx.helper.set_model_props``), the graph's input names are the manifest's
-input names, and its outputs come in the manifest's order. An ONNX graph has no optional inputs,
-so an input the manifest calls optional (``mask``) must still be passed where the graph has it.
+input names, and its outputs come in the manifest's order. A graph cannot raise, so the ``.pt``'s
+own checks are done here in numpy from the manifest, with the ``.pt``'s messages (``check_inputs``,
+``check_outputs``); an optional ``mask`` left out means all observed, as for the ``.pt``. Inputs
+are cast to the graph's dtypes (float64 gaits keep world coordinates exact) and a float64 output
+comes back float32 unless the gaits were float64 (the ``.pt``'s dtype contract).
 """
 from __future__ import annotations
 
@@ -122,7 +125,7 @@ def load(path: str | Path, *, expect: dict | None = None, providers: list[str] |
         raise ValueError(f"{path}: unknown artifact type {path.suffix!r}; expected .pt (TorchScript) or .onnx")
     manifest = parse_manifest(text, str(path))
     require(manifest, str(path), **(expect or {}))
-    return Artifact(path, manifest, run)
+    return Artifact(path, manifest, _checked(manifest, run) if path.suffix == ".onnx" else run)
 
 
 def _torchscript(path: Path):
@@ -149,13 +152,91 @@ def _onnx(path: Path, providers: list[str]):
     except ImportError:
         raise ImportError(f"{path}: an .onnx artifact needs onnxruntime (pip install onnxruntime)") from None
     session = onnxruntime.InferenceSession(str(path), providers=providers)
-    graph_inputs = [i.name for i in session.get_inputs()]
+    graph_inputs = {i.name: _ORT_DTYPES.get(i.type, "float32") for i in session.get_inputs()}
 
     def run(feed: dict[str, np.ndarray]) -> list[np.ndarray]:
         absent, extra = [k for k in graph_inputs if k not in feed], [k for k in feed if k not in graph_inputs]
         if absent or extra:
-            raise ValueError(f"the ONNX graph takes exactly {graph_inputs} (ONNX has no optional inputs); "
-                             f"missing {absent}, not inputs of the graph {extra}")
-        return session.run(None, {k: feed[k] for k in graph_inputs})
+            raise ValueError(f"the ONNX graph takes exactly {list(graph_inputs)}; missing {absent}, not inputs of "
+                             f"the graph {extra}")
+        return session.run(None, {k: feed[k].astype(d, copy=False) for k, d in graph_inputs.items()})
 
     return session.get_modelmeta().custom_metadata_map.get(MANIFEST_KEY, ""), run
+
+
+_ORT_DTYPES = {"tensor(float)": "float32", "tensor(double)": "float64", "tensor(bool)": "bool",
+               "tensor(int64)": "int64"}
+
+
+def _checked(manifest: dict, run):
+    """An ONNX graph's run with the ``.pt``'s input and output checks around it."""
+    def checked(feed: dict[str, np.ndarray]) -> list[np.ndarray]:
+        feed = check_inputs(manifest, feed)
+        outputs = run(feed)
+        check_outputs(manifest, feed["gaits"], outputs)
+        if feed["gaits"].dtype != np.float64:        # float32 in, float32 out (as the .pt)
+            outputs = [o.astype(np.float32) if o.dtype == np.float64 else o for o in outputs]
+        return outputs
+
+    return checked
+
+
+def _spacing(x: np.ndarray) -> float:
+    return float(np.abs(x).max(initial=0.0)) * float(np.finfo(x.dtype).eps)
+
+
+def _check_resolution(x: np.ndarray, resolution: float, what: str, fix: str) -> None:
+    step = _spacing(x)
+    if step > resolution:
+        raise RuntimeError(f"{what} reach |x| = {float(np.abs(x).max())}, where {x.dtype} resolves coordinates "
+                           f"only to {step}; this model needs {resolution} (1 % of its training coordinates' "
+                           f"spread): {fix}")
+
+
+def check_inputs(manifest: dict, feed: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The checks ``ecn.pt`` / ``forecaster.pt`` / ``intent.pt`` do before running, in numpy (for an
+    ``.onnx``, whose graph cannot raise); shapes were checked against the manifest already. Returns
+    the feed with ``mask`` filled in (all observed) where the graph takes one and it was left out."""
+    g = feed["gaits"]
+    if g.shape[0] < 1:
+        raise RuntimeError("need at least one pedestrian")
+    if manifest["artifact"] == "ecn":
+        if not np.isfinite(g).all():
+            raise RuntimeError("gaits contain NaN or inf coordinates; fill or drop unobserved joints first")
+        return feed
+    if feed.get("mask") is None:
+        if not np.isfinite(g).all():
+            raise RuntimeError("gaits contain NaN or inf; pass a mask marking unobserved joints False")
+        feed = {**feed, "mask": np.ones(g.shape[:3], bool)}
+    m = feed["mask"].astype(bool)
+    if (m & ~np.isfinite(g).all(-1)).any():
+        raise RuntimeError("observed joints contain NaN or inf; mark unobserved joints False in the mask")
+    if not m.any((1, 2)).all():
+        raise RuntimeError("a pedestrian has no observed joint in any frame")
+    if manifest["coords"] != "global" and not m[:, :, 0].any(1).all():
+        raise RuntimeError("a pedestrian's root (joint 0) is unobserved in every frame; the forecaster's "
+                           "coordinates are relative to it")
+    resolution = manifest["inputs"]["gaits"]["precision"]["resolution"]
+    observed = np.where(m[..., None], g, 0)
+    _check_resolution(observed, resolution, "the observed gaits", "subtract a local origin first"
+                      if g.dtype == np.float64 else "pass float64 gaits (or subtract a local origin first)")
+    if manifest["coords"] == "global":
+        _check_resolution(observed.astype(np.float32), resolution, "the coordinates the forecaster sees "
+                          "(coords=global: the input itself, in float32)", "subtract a local origin first")
+    if "emotion" in feed:
+        e = feed["emotion"]
+        if not np.isfinite(e).all() or (e < 0).any() or (np.abs(e.sum(1) - 1.0) > 1e-3).any():
+            raise RuntimeError("emotion must hold probabilities: finite, >= 0, each row summing to 1")
+    return feed
+
+
+def check_outputs(manifest: dict, gaits: np.ndarray, outputs: list[np.ndarray]) -> None:
+    """The ``.pt``'s checks of its result: a NaN or inf output is an error, not silent garbage."""
+    if all(np.isfinite(o).all() for o in outputs):
+        return
+    largest = float(np.abs(gaits).max(initial=0.0))
+    if manifest["artifact"] == "ecn":
+        raise RuntimeError(f"produced NaN or inf probabilities: coordinates too large for float32 (largest "
+                           f"{largest}); use metres or pixels")
+    raise RuntimeError(f"the forecaster produced NaN or inf (largest input coordinate {largest}); check the "
+                       "input's units and scale")

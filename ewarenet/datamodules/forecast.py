@@ -5,16 +5,14 @@ subject / sequence / key (never by window, so overlapping windows of one walk ne
 splits), then cut into windows of ``obs_frames + pred_frames`` frames every ``stride`` frames.
 Windows are index pairs (track, start) sliced on the fly, so memory stays that of the tracks.
 
-Coordinates (``coords``):
-- ``global``: as the source has them (metres / pixels);
-- ``last_frame`` (default): minus the root position in the last observed frame - translation-
-  invariant, but the trajectory over the window is kept (what a forecaster needs);
-- ``root_relative``: minus the root in every frame - pose only. This is the 2s-AGCN/mmaction2
-  preprocessing; it erases the global trajectory, so root ADE/FDE become meaningless.
+Windows are handed out in the tracks' own (global) coordinates. ``coords`` names the forecaster's
+frame (``global``, ``last_frame`` (default) or ``root_relative``; ``ewarenet.frame`` defines them,
+and the task applies the frame, as the exported artifact does).
 
-Normalisation statistics (mean and std per joint and channel of the transformed positions, std of
-the per-frame velocities) are computed on the training windows' observed frames only, masked, and
-exposed as ``stats`` for the model and the exported artifact. Batches are not normalised here.
+Normalisation statistics (mean and std per joint and channel of the positions in the frame's
+coordinates, std of the per-frame velocities) are computed on the training windows' observed frames
+only, masked, and exposed as ``stats`` for the model and the exported artifact. Batches are not
+normalised here.
 """
 from __future__ import annotations
 
@@ -28,22 +26,21 @@ from torch.utils.data import Dataset
 from ewarenet.contract.resample import resample   # the consumers' resampling: what the artifact is fed
 from ewarenet.datamodules.base import SplitDataModule
 from ewarenet.datamodules.splits import plain, resolve_fractions, split_groups
+from ewarenet.frame import COORDS, ForecastFrame
 from ewarenet.records import GaitRecord, ReadResult
 
 log = logging.getLogger(__name__)
 
-COORDS = ("global", "last_frame", "root_relative")
-
 
 class WindowDataset(Dataset):
-    """Item = one window: ``obs`` (T_obs, J, C), ``future`` (T_pred, J, C), their masks, emotion,
-    and the index of the track it came from."""
+    """Item = one window in the tracks' coordinates: ``obs`` (T_obs, J, C), ``future`` (T_pred, J, C),
+    their masks, emotion, and the index of the track it came from."""
 
     def __init__(self, tracks: list[np.ndarray], masks: list[np.ndarray], emotions: np.ndarray,
-                 windows: np.ndarray, obs_frames: int, pred_frames: int, coords: str):
+                 windows: np.ndarray, obs_frames: int, pred_frames: int):
         self.tracks, self.masks, self.emotions = tracks, masks, emotions
         self.windows = windows                      # (W, 2): track index, start frame
-        self.obs, self.pred, self.coords = obs_frames, pred_frames, coords
+        self.obs, self.pred = obs_frames, pred_frames
 
     def __len__(self) -> int:
         return len(self.windows)
@@ -52,7 +49,7 @@ class WindowDataset(Dataset):
         k, s = self.windows[i]
         g = self.tracks[k][s:s + self.obs + self.pred]
         m = self.masks[k][s:s + self.obs + self.pred]
-        return transform(g, self.coords, self.obs, m), m
+        return g, m
 
     def __getitem__(self, i: int):
         g, m = self.window(int(i))
@@ -60,26 +57,6 @@ class WindowDataset(Dataset):
         return {"obs": torch.from_numpy(g[:self.obs]), "future": torch.from_numpy(g[self.obs:]),
                 "obs_mask": torch.from_numpy(m[:self.obs]), "future_mask": torch.from_numpy(m[self.obs:]),
                 "emotion": int(self.emotions[k]), "track": k}
-
-
-def last_observed_root(window: np.ndarray, mask: np.ndarray | None, obs_frames: int) -> np.ndarray:
-    """The root's position in the last observed frame where it was observed (the window's origin)."""
-    if mask is not None:
-        seen = np.flatnonzero(mask[:obs_frames, 0])
-        if len(seen):
-            return window[seen[-1], 0]
-    return window[obs_frames - 1, 0]
-
-
-def transform(window: np.ndarray, coords: str, obs_frames: int, mask: np.ndarray | None = None) -> np.ndarray:
-    if coords == "global":
-        return window.astype(np.float32, copy=True)
-    if coords == "last_frame":
-        return (window - last_observed_root(window, mask, obs_frames)).astype(np.float32)
-    root = window[:, :1]                                        # root_relative: per frame, where seen,
-    if mask is not None and not mask[:, 0].all():               # else where last seen while observing
-        root = np.where(mask[:, :1, None], root, last_observed_root(window, mask, obs_frames))
-    return (window - root).astype(np.float32)
 
 
 def window_starts(length: int, span: int, stride: int) -> np.ndarray:
@@ -172,7 +149,7 @@ class ForecastDataModule(SplitDataModule):
                         dropped_windows += 1
             if wins:
                 self._data[s] = WindowDataset(tracks, masks, emotions, np.array(wins, np.int64),
-                                              self.obs_frames, self.pred_frames, self.coords)
+                                              self.obs_frames, self.pred_frames)
         if "train" not in self._data or "val" not in self._data:
             raise ValueError(f"{self.name}: the split left no training or no validation windows "
                              f"({ {s: len(v) for s, v in idx.items()} } tracks per split)")
@@ -200,15 +177,10 @@ class ForecastDataModule(SplitDataModule):
         """Masked mean/std of positions and std of velocities over the training windows' observed frames."""
         n = min(len(ds), 20000)
         pick = np.random.default_rng(self.seed).choice(len(ds), size=n, replace=False) if len(ds) > n else np.arange(n)
-        pos, pm, vel, vm = [], [], [], []
-        for i in pick:
-            g, m = ds.window(int(i))
-            o, om = g[:ds.obs], m[:ds.obs]
-            pos.append(o)
-            pm.append(om)
-            vel.append(o[1:] - o[:-1])
-            vm.append(om[1:] & om[:-1])
-        pos, pm, vel, vm = (np.stack(a) for a in (pos, pm, vel, vm))
+        obs = [ds.window(int(i)) for i in pick]
+        pm = np.stack([m[:ds.obs] for _, m in obs])
+        pos = self.in_frame(np.stack([g[:ds.obs] for g, _ in obs]), pm)
+        vel, vm = pos[:, 1:] - pos[:, :-1], pm[:, 1:] & pm[:, :-1]
 
         def masked(x, m):
             w = m[..., None].astype(np.float64)
@@ -224,6 +196,14 @@ class ForecastDataModule(SplitDataModule):
                 "position_std": np.maximum(pstd, floor).astype(np.float32).tolist(),
                 "velocity_std": np.maximum(vstd, floor).astype(np.float32).tolist(),
                 "computed_on": f"train split, {n} windows, observed frames only"}
+
+    def in_frame(self, obs: np.ndarray, mask: np.ndarray, chunk: int = 4096) -> np.ndarray:
+        """Observed windows ``(W, T_obs, J, C)`` in the forecaster's frame (``ewarenet.frame``, as the task
+        and the artifact compute it), float32 numpy; unobserved joints are zeroed (the statistics mask them)."""
+        frame = ForecastFrame.identity(self.coords, obs.shape[2], obs.shape[3])
+        with torch.no_grad():
+            return np.concatenate([frame.relative(torch.from_numpy(obs[i:i + chunk]), torch.from_numpy(mask[i:i + chunk]))[0]
+                                   .float().numpy() for i in range(0, len(obs), chunk)])
 
     def split_record(self) -> dict:
         return {**self.report, "stats": self.stats, "keys": self.split_keys}

@@ -1,9 +1,11 @@
 """Forecasting task: trains and evaluates any forecasting model on (observed, future) windows.
 
-Inside the task, positions are normalised with the training split's per-joint statistics
-(``(x - mean) / std``, stored as buffers so checkpoints and exports carry them); models see and
-predict normalised coordinates; losses are masked MSE in normalised space; metrics are computed
-back in the data's units (metres or pixels). Validation and test always decode free-running
+Batches come in the data's own (global) coordinates; the task's ``frame`` (``ewarenet.frame``, the
+one definition the exported artifacts share) moves them to the forecaster's coordinates (``coords``,
+taken from the datamodule) and normalises them with the training split's per-joint statistics
+(``(x - mean) / std``, buffers so checkpoints and exports carry them); models see and predict
+normalised coordinates; losses are masked MSE in normalised space; metrics are computed in the
+frame's coordinates in the data's units (metres or pixels). Validation and test always decode free-running
 (what users get), never teacher-forced.
 
 Emotion for the gate (``emotion_source``): ``labels`` (the dataset's own, one-hot; unlabelled
@@ -20,8 +22,9 @@ import lightning as L
 import torch
 from torchmetrics import Metric
 
+from ewarenet.frame import COORDS, ForecastFrame
 from ewarenet.metrics import ERROR_SUMS, per_step_errors
-from ewarenet.models.baselines import ConstantVelocity, RootVelocity, ZeroVelocity, fill_unobserved, last_observed
+from ewarenet.models.baselines import ConstantVelocity, RootVelocity, ZeroVelocity, last_observed
 from ewarenet.models.forecaster import EmotionForecaster, ForecasterConfig
 from ewarenet.models.seq_baselines import DCTMLP, DCTMLPConfig, GRUSeq2Seq, GRUSeq2SeqConfig
 from ewarenet.skeleton import NUM_EMOTIONS, NUM_JOINTS
@@ -78,17 +81,28 @@ class ForecastTask(L.LightningModule):
 
     def __init__(self, model: dict, obs_frames: int = 30, pred_frames: int = 30, channels: int = 3,
                  horizons: list[int] | None = None, emotion_source: str = "labels", ecn_path: str | None = None,
-                 optim: dict | None = None, scheduler: dict | None = None):
+                 optim: dict | None = None, scheduler: dict | None = None, coords: str | None = None):
         super().__init__()
         if emotion_source not in EMOTION_SOURCES:
             raise ValueError(f"emotion_source must be one of {EMOTION_SOURCES}, got {emotion_source!r}")
+        if coords is not None and coords not in COORDS:
+            raise ValueError(f"coords must be one of {COORDS}, got {coords!r}")
         self.save_hyperparameters()
         self.model = build_model(model, obs_frames, pred_frames, channels)
         self.horizons = [h for h in (horizons or [5, 10, 15, 30]) if 1 <= h <= pred_frames]
-        self.register_buffer("norm_mean", torch.zeros(NUM_JOINTS, channels))
-        self.register_buffer("norm_std", torch.ones(NUM_JOINTS, channels))
+        # coords=None: the datamodule's, recorded in hparams at setup (so checkpoints carry it)
+        self.frame = ForecastFrame.identity(coords or "last_frame", NUM_JOINTS, channels)
+        self._register_load_state_dict_pre_hook(_legacy_norm_keys)
         self.errors = torch.nn.ModuleDict({s: ForecastErrors(pred_frames) for s in ("val", "test")})
         self._ecn: list = []     # a plain list: the frozen ECN is not part of this task's state_dict
+
+    @property
+    def norm_mean(self) -> torch.Tensor:
+        return self.frame.mean
+
+    @property
+    def norm_std(self) -> torch.Tensor:
+        return self.frame.std
 
     @property
     def trainable(self) -> bool:
@@ -96,12 +110,21 @@ class ForecastTask(L.LightningModule):
 
     def setup(self, stage: str) -> None:
         dm = getattr(self.trainer, "datamodule", None) if self._trainer is not None else None
+        if dm is not None and getattr(dm, "coords", None):
+            self.use_coords(dm.coords)
         if stage == "fit" and dm is not None and getattr(dm, "stats", None):
             if dm.channels != self.hparams.channels:
                 raise ValueError(f"the data has C = {dm.channels} coordinates but the model was built for "
                                  f"channels={self.hparams.channels}")
             self.norm_mean.copy_(torch.tensor(dm.stats["position_mean"]))
             self.norm_std.copy_(torch.tensor(dm.stats["position_std"]))
+
+    def use_coords(self, coords: str) -> None:
+        """The data's coordinate frame; a task trained in another one refuses it."""
+        if self.hparams.get("coords") not in (None, coords):
+            raise ValueError(f"this forecaster was trained in coords={self.hparams.coords!r}, the data has "
+                             f"coords={coords!r}")
+        self.hparams["coords"] = self.frame.coords = coords
 
     # --- emotion ------------------------------------------------------------------------------
     def emotion(self, batch) -> torch.Tensor:
@@ -122,23 +145,38 @@ class ForecastTask(L.LightningModule):
             if not path.is_file():
                 raise FileNotFoundError(f"emotion_source=ecn: no exported emotion network at {path}")
             self._ecn.append(torch.jit.load(str(path), map_location="cpu").eval())
-        with torch.no_grad():
-            gaits = fill_unobserved(batch["obs"].float(), batch["obs_mask"]).cpu()
+        with torch.no_grad():       # what intent.pt feeds its emotion network (one definition: the frame's)
+            gaits = self.frame.emotion_input(batch["obs"], batch["obs_mask"]).cpu()
             probs, _ = self._ecn[0](gaits)
         return probs.to(batch["obs"].device)
 
-    # --- model in normalised coordinates --------------------------------------------------------
-    def normalise(self, x: torch.Tensor) -> torch.Tensor:
-        return (x - self.norm_mean) / self.norm_std
+    # --- the forecaster's frame (ewarenet.frame: coordinates + normalisation, as in intent.pt) ---------
+    def normalise(self, rel: torch.Tensor) -> torch.Tensor:
+        """Frame coordinates -> the network's (normalised, float32)."""
+        return self.frame.normalise(rel)
 
-    def denormalise(self, x: torch.Tensor) -> torch.Tensor:
-        return x * self.norm_std + self.norm_mean
+    def denormalise(self, y: torch.Tensor) -> torch.Tensor:
+        return self.frame.denormalise(y)
+
+    def in_frame(self, batch) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """A batch's observed and true future gaits in the frame's coordinates, and the future's origin."""
+        obs, origin = self.frame.relative(batch["obs"], batch["obs_mask"])
+        return obs, self.frame.future_relative(batch["future"], batch["future_mask"], origin), origin
 
     def forward(self, obs: torch.Tensor, obs_mask: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
-        return self.denormalise(self.model(self.normalise(obs), obs_mask, emotion))
+        """Observed gaits in the data's coordinates -> the free-running forecast in them (as intent.pt)."""
+        x, origin = self.frame.encode(obs, obs_mask)
+        return self.frame.decode(self.model(x, obs_mask, emotion), origin)
+
+    def predict_in_frame(self, batch) -> tuple[torch.Tensor, torch.Tensor]:
+        """(free-running forecast, true future), both in the frame's coordinates: what the metrics compare."""
+        obs, future, _ = self.in_frame(batch)
+        pred = self.denormalise(self.model(self.normalise(obs), batch["obs_mask"], self.emotion(batch)))
+        return pred, future
 
     def training_step(self, batch, batch_idx):
-        obs_n, fut_n = self.normalise(batch["obs"]), self.normalise(batch["future"])
+        obs, future, _ = self.in_frame(batch)
+        obs_n, fut_n = self.normalise(obs), self.normalise(future)
         e = self.emotion(batch)
         if isinstance(self.model, EmotionForecaster):
             # teacher forcing (autoregressive decoding) must not feed fill values of unobserved future joints
@@ -153,8 +191,8 @@ class ForecastTask(L.LightningModule):
         return loss
 
     def _eval_step(self, batch, split):
-        pred = self(batch["obs"], batch["obs_mask"], self.emotion(batch))
-        self.errors[split].update(pred, batch["future"], batch["future_mask"])
+        pred, future = self.predict_in_frame(batch)
+        self.errors[split].update(pred, future, batch["future_mask"])
 
     def _eval_epoch_end(self, split):
         e = self.errors[split].compute()
@@ -193,8 +231,9 @@ class ForecastTask(L.LightningModule):
         pick = torch.unique(torch.linspace(0, n - 1, min(k, n)).long())      # spread over the batch
         sub = {key: (v[pick] if torch.is_tensor(v) else v) for key, v in batch.items()}
         with torch.no_grad():
-            pred = self(sub["obs"], sub["obs_mask"], self.emotion(sub))
-        fig = forecast_figure(sub["obs"].cpu().numpy(), sub["future"].cpu().numpy(),
+            pred, future = self.predict_in_frame(sub)
+            obs = self.in_frame(sub)[0]
+        fig = forecast_figure(obs.cpu().numpy(), future.cpu().numpy(),
                               pred.cpu().numpy(), PARENTS, title=self.hparams.model["name"])
         root = getattr(self.trainer, "default_root_dir", None)
         if root:
@@ -215,3 +254,10 @@ class ForecastTask(L.LightningModule):
             return None
         return build_optimizer(self.parameters(), self.hparams.optim or {"name": "adamw", "lr": 1e-3},
                                self.hparams.scheduler)
+
+
+def _legacy_norm_keys(state_dict, prefix, *args) -> None:
+    """Checkpoints written before the frame held the normalisation kept it as norm_mean / norm_std."""
+    for old, new in (("norm_mean", "frame.mean"), ("norm_std", "frame.std")):
+        if prefix + old in state_dict:
+            state_dict[prefix + new] = state_dict.pop(prefix + old)
