@@ -158,8 +158,7 @@ def forecast_errors(task, loader) -> tuple[dict, list[float]]:
     errs = ForecastErrors(task.hparams.pred_frames)
     with torch.no_grad():
         for batch in loader:
-            errs.update(task(batch["obs"], batch["obs_mask"], task.emotion(batch)), batch["future"],
-                        batch["future_mask"])
+            errs.update(*task.predict_in_frame(batch), batch["future_mask"])     # in the forecaster's frame
     e = errs.compute()
     res = {f"test/{k}": float(e[k]) for k in ("mpjpe", "rr_mpjpe", "mse", "ade", "fde")}
     res.update({f"test/{k}@{h}": float(e[f"{k}_step"][h - 1]) for h in FORECAST_HORIZONS

@@ -175,8 +175,11 @@ x = np.random.default_rng(0).normal(size=(2, t_obs, 16, 3))
 out = {"manifest_ok": art.manifest == man, "torch": "torch" in sys.modules}
 (future,) = art(x, mask=np.ones((2, t_obs, 16), bool), emotion=np.full((2, 4), 0.25))
 out["max_diff"] = float(np.abs(future - (x[:, -t_pred:] + 1)).max())
+(no_mask,) = art(x, emotion=np.full((2, 4), 0.25))     # an optional mask left out: all observed, as the .pt
+out["no_mask_diff"] = float(np.abs(no_mask - future).max())
+out["dtype"] = [str(future.dtype), str(art(x.astype(np.float32), emotion=np.full((2, 4), 0.25))[0].dtype)]
 out["errors"] = []
-for feed in ({"emotion": np.full((2, 4), 0.25)}, {"mask": np.ones((2, t_obs, 16)), "emotion": np.ones((3, 4))}):
+for feed in ({"mask": np.ones((2, t_obs, 16)), "emotion": np.ones((3, 4))}, {"emotion": np.full((2, 4), 0.5)}):
     try:
         art(x, **feed)
     except ValueError as ex:
@@ -193,7 +196,7 @@ def test_load_an_onnx_artifact_without_torch(tmp_path):
     man = tmp_path / "manifest.json"
     man.write_text(json.dumps(real_manifests()["forecaster C=3 last_frame ecn=True"]))
     out = clean_run(ONNX_CLEAN, man, tmp_path / "forecaster.onnx", cwd=tmp_path)
-    assert out["manifest_ok"] and not out["torch"] and out["max_diff"] < 1e-6
-    assert "forecaster.onnx: the ONNX graph takes exactly ['gaits', 'mask', 'emotion']" in out["errors"][0]
-    assert "missing ['mask']" in out["errors"][0]
-    assert "forecaster.onnx: input 'emotion' must have shape ['N', 4] (N = 2)" in out["errors"][1]
+    assert out["manifest_ok"] and not out["torch"] and out["max_diff"] < 1e-6 and out["no_mask_diff"] == 0
+    assert out["dtype"] == ["float32", "float32"]     # cast to the stand-in's float32 graph, whose output it is
+    assert "forecaster.onnx: input 'emotion' must have shape ['N', 4] (N = 2)" in out["errors"][0]
+    assert "forecaster.onnx: emotion must hold probabilities" in out["errors"][1]     # the loader's check

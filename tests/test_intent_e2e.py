@@ -73,8 +73,7 @@ def test_intent_pipeline_roundtrip(train_cfg, tmp_path):
     with torch.no_grad():
         for x in inputs:
             e, _ = ecn(x)
-            origin = x[:, -1:, :1]
-            futures.append(task(x - origin, torch.ones(x.shape[:3], dtype=torch.bool), e) + origin)
+            futures.append(task(x, torch.ones(x.shape[:3], dtype=torch.bool), e))     # the data's coordinates
             emotions.append(e)
     case = tmp_path / "case.pt"
     torch.save({"inputs": inputs, "emotion": emotions, "future": futures}, case)
