@@ -4,13 +4,14 @@
 
 For N = 1, 10 and 50 pedestrians: median and p90 latency of the whole intent model (emotion
 network + forecaster, 30 observed -> 30 future frames at the CPU default sizes from conf/), eager
-vs TorchScript; and, for the autoregressive decoder, encoding once with cached keys/values vs
+vs TorchScript (``intent.pt``) vs ONNX Runtime (``intent.onnx`` through ``ewarenet.contract.load``,
+numpy in and out with its input checks; only with the onnx extra installed), side by side; and, for the autoregressive decoder, encoding once with cached keys/values vs
 re-running the encoder and the decoder prefix at every step (the Trajectory Transformer's way),
 as a ratio measured in the same run. Latency does not depend on the weights, so untrained models
 of the configured sizes are timed unless --artifact is given. The models are built from the
 composed conf/train.yaml (defaults, as ``python train.py`` builds them), so the benchmark times
 what training trains. Printed, never asserted. ``--quick``: one repeat, N = 2 (for the test
-that keeps every benchmark running; its numbers mean nothing).
+that keeps every benchmark running; its numbers mean nothing; ONNX for parallel decoding only).
 """
 from __future__ import annotations
 
@@ -24,13 +25,16 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+import tempfile  # noqa: E402
+
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 from hydra import compose, initialize_config_dir  # noqa: E402
 from hydra.utils import instantiate  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
 
-from ewarenet.export import EmotionArtifact, IntentArtifact, load_artifact  # noqa: E402
+from ewarenet import contract, export_onnx  # noqa: E402
+from ewarenet.export import EmotionArtifact, IntentArtifact, IntentCore, intent_manifest, load_artifact  # noqa: E402
 
 
 def percentiles(fn, repeats: int, warmup: int = 3) -> tuple[float, float]:
@@ -65,6 +69,22 @@ def build(decoding: str) -> IntentArtifact:
                           coords="last_frame", emotion_net=ecn).eval()
 
 
+def onnx_runner(m: IntentArtifact, out_dir: Path, name: str):
+    """``m`` as intent.onnx, loaded with the consumer's loader: a numpy-in, numpy-out callable (None without
+    the onnx extra)."""
+    if not export_onnx.available():
+        return None
+    stats = {"position_mean": m.core.frame.mean.tolist(), "position_std": m.core.frame.std.tolist()}
+    manifest = intent_manifest(name="intent", obs_frames=m.obs_frames, pred_frames=m.core.forecaster.pred_frames,
+                               channels=m.channels, fps=30.0, coords=m.coords, stats=stats, has_ecn=m.has_ecn,
+                               resolution=m.resolution)
+    core = IntentCore(m.core.forecaster, m.core.frame, m.core.emotion_net.core)      # the ecn without its checks
+    path = export_onnx.save_onnx(core, export_onnx._example(2, m.obs_frames, m.channels), ["gaits", "mask"],
+                                 [o["name"] for o in manifest["outputs"]], manifest, out_dir, name)
+    art = contract.load(path)
+    return lambda x: art(x, mask=np.ones(x.shape[:3], bool))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=30)
@@ -79,21 +99,32 @@ def main() -> None:
           f"({torch.get_num_threads()} threads)")
     models = {d: build(d) for d in ("parallel", "autoregressive")}
     t_obs, c = models["parallel"].obs_frames, models["parallel"].channels
-    n_params = sum(p.numel() for p in models["parallel"].forecaster.parameters())
-    n_ecn = sum(p.numel() for p in models["parallel"].emotion_net.parameters())
-    t_pred = models["parallel"].forecaster.pred_frames
+    n_params = sum(p.numel() for p in models["parallel"].core.forecaster.parameters())
+    n_ecn = sum(p.numel() for p in models["parallel"].core.emotion_net.parameters())
+    t_pred = models["parallel"].core.forecaster.pred_frames
     print(f"forecaster {n_params:,} parameters, emotion network {n_ecn:,}; "
           f"{t_obs} observed -> {t_pred} future frames\n")
-    print(f"{'decoding':>15} {'N':>3} {'eager med/p90 (ms)':>20} {'scripted med/p90 (ms)':>23}")
+    print(f"{'decoding':>15} {'N':>3} {'eager med/p90 (ms)':>20} {'scripted med/p90 (ms)':>23} "
+          f"{'onnxruntime med/p90 (ms)':>26}")
+    with tempfile.TemporaryDirectory() as tmp:         # exported outside inference mode, which export refuses
+        # --quick: the autoregressive graph (its decoder loop unrolled) takes minutes to export on 2 cores
+        runners = {name: onnx_runner(m, Path(tmp), name) for name, m in models.items()
+                   if not (args.quick and name == "autoregressive")}
     with torch.inference_mode():
         for name, m in models.items():
-            s = torch.jit.script(m)
+            s, ort = torch.jit.script(m), runners.get(name)
             for n in sizes:
                 x = torch.randn(n, t_obs, 16, c)
                 em, ep = percentiles(lambda: m(x), repeats, warmup)
                 sm, sp = percentiles(lambda: s(x), repeats, warmup)
-                print(f"{name:>15} {n:>3} {em:>10.1f} / {ep:<8.1f} {sm:>11.1f} / {sp:<8.1f}")
-        ar = models["autoregressive"].forecaster
+                onnx_col = ("skipped (--quick)" if name not in runners else
+                            "not installed (pip install -e \".[onnx]\")")
+                if ort is not None:
+                    xn = x.numpy()
+                    om, op = percentiles(lambda: ort(xn), repeats, warmup)
+                    onnx_col = f"{om:>11.1f} / {op:<8.1f}"
+                print(f"{name:>15} {n:>3} {em:>10.1f} / {ep:<8.1f} {sm:>11.1f} / {sp:<8.1f} {onnx_col}")
+        ar = models["autoregressive"].core.forecaster
         x, e = torch.randn(big, t_obs, 16, c), torch.full((big, 4), 0.25)
         mask = torch.ones(big, t_obs, 16, dtype=torch.bool)
         cached, _ = percentiles(lambda: ar(x, mask, e), few, warmup)

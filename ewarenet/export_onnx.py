@@ -26,7 +26,7 @@ import io
 import json
 import logging
 import warnings
-from contextlib import redirect_stdout
+from contextlib import contextmanager, redirect_stdout
 from pathlib import Path
 
 import torch
@@ -50,6 +50,15 @@ def _skipped(what: str, why: str) -> None:
     log.info("not writing %s: %s", what, why)
 
 
+@contextmanager
+def _quiet_logging():
+    logging.disable(logging.WARNING)
+    try:
+        yield
+    finally:
+        logging.disable(logging.NOTSET)
+
+
 def save_onnx(core: nn.Module, args: tuple, names: list[str], outputs: list[str], manifest: dict,
               out_dir: str | Path, name: str) -> Path:
     """Export ``core`` (batch dimension 0 of every input dynamic) to ``<out_dir>/<name>.onnx`` with
@@ -57,7 +66,8 @@ def save_onnx(core: nn.Module, args: tuple, names: list[str], outputs: list[str]
     import onnx
 
     batch = torch.export.Dim("N", min=1)
-    with warnings.catch_warnings(), redirect_stdout(io.StringIO()):    # the exporter's progress lines
+    # the exporter's progress lines and its warnings about operators this graph does not use
+    with warnings.catch_warnings(), redirect_stdout(io.StringIO()), _quiet_logging():
         warnings.simplefilter("ignore")
         program = torch.onnx.export(core.eval(), args, input_names=names, output_names=outputs, opset_version=OPSET,
                                     dynamic_shapes={k: {0: batch} for k in names}, dynamo=True, verbose=False)

@@ -52,6 +52,12 @@ def test_benchmark_runs_and_measures(script, tmp_path):
     assert_measured(run_benchmark(script, cwd=tmp_path), MEASURED[script])
 
 
+def _onnx_installed() -> bool:
+    from ewarenet.export_onnx import available
+
+    return available()
+
+
 def test_intent_benchmark_runs_with_an_exported_artifact(tmp_path):
     """bench_intent.py with --artifact: its own models (built from the composed config) and a real
     intent.pt as export writes it (untrained: latency does not depend on the weights)."""
@@ -62,6 +68,9 @@ def test_intent_benchmark_runs_with_an_exported_artifact(tmp_path):
                          "ff": 32}, obs_frames=30, pred_frames=10)
     stats = {"position_mean": torch.zeros(16, 3).tolist(), "position_std": torch.full((16, 3), 0.35).tolist()}
     path = export_intent(task, tmp_path / "export", coords="last_frame", fps=30.0, stats=stats,
-                         emotion_net=None)["intent"]
+                         emotion_net=None, onnx=False)["intent"]
     out = run_benchmark("bench_intent.py", "--artifact", str(path), cwd=tmp_path)
-    assert_measured(out, MEASURED["bench_intent.py"] + [re.escape(str(path)) + rf": N = 2: {NUM} / "])
+    # TorchScript and ONNX Runtime side by side (the onnxruntime column where the extra is installed)
+    onnx = [rf"parallel\s+2\s+[\d.]+ / [\d.]+\s+[\d.]+ / [\d.]+\s+{NUM} / "] if _onnx_installed() else []
+    assert_measured(out, MEASURED["bench_intent.py"] + onnx + [re.escape(str(path)) + rf": N = 2: {NUM} / "])
+    assert _onnx_installed() or "not installed" in out

@@ -24,13 +24,13 @@ def export_dir(tmp_path_factory):
     torch.manual_seed(0)
     out = tmp_path_factory.mktemp("export")
     net = EmotionNet(ECNConfig(image_size=[32, 32], channels=[4, 8, 4], padding=1, head="pooled")).eval()
-    export_emotion_net(net, out, fps=30.0, extra=EXTRA)
+    export_emotion_net(net, out, fps=30.0, extra=EXTRA, onnx=False)       # .onnx: tests/test_onnx_artifacts.py
     task = ForecastTask({"name": "transformer", "d_model": 8, "heads": 2, "enc_layers": 1, "dec_layers": 1,
                          "ff": 16}, obs_frames=8, pred_frames=4, channels=3).eval()
     task.norm_mean.copy_(torch.randn(16, 3) * 0.1)
     task.norm_std.copy_(torch.rand(16, 3) + 0.5)
     ecn, _ = load_artifact(out / "ecn.pt")
-    export_intent(task, out, coords="last_frame", fps=30.0, stats=_stats(3), emotion_net=ecn, extra=EXTRA)
+    export_intent(task, out, coords="last_frame", fps=30.0, stats=_stats(3), emotion_net=ecn, extra=EXTRA, onnx=False)
     return out
 
 
