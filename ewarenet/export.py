@@ -341,8 +341,8 @@ def export_intent(task, out_dir: str | Path, *, coords: str, fps: float, stats: 
     ``.onnx`` where the onnx extra is installed (``intent.onnx`` only with an eager ``emotion_net`` or none; see
     ``ewarenet.export_onnx``). Returns the paths written: ``forecaster``, ``intent``, ``*_onnx``."""
     hp = task.hparams
-    if task.frame.coords != coords:
-        raise ValueError(f"the task was trained in coords={task.frame.coords!r}, not coords={coords!r}")
+    if hp.get("coords") not in (None, coords):       # None: a task that never saw data
+        raise ValueError(f"the task was trained in coords={hp.coords!r}, not coords={coords!r}")
     intent = IntentArtifact(task.model.cpu().eval(), task.norm_mean.cpu(), task.norm_std.cpu(),
                             obs_frames=hp.obs_frames, channels=hp.channels, coords=coords, emotion_net=emotion_net)
     common = dict(obs_frames=hp.obs_frames, pred_frames=hp.pred_frames, channels=hp.channels, fps=fps,

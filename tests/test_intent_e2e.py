@@ -61,7 +61,7 @@ def test_intent_pipeline_roundtrip(train_cfg, tmp_path):
     from ewarenet.export_onnx import available
 
     # forecaster.onnx with the onnx extra; intent.onnx needs the eager ECN (train.py passes the loaded ecn.pt)
-    assert sorted(index) == ["ecn.pt", "forecaster.pt", "intent.pt"] + (["forecaster.onnx"] if available() else [])
+    assert sorted(index) == sorted(["ecn.pt", "forecaster.pt", "intent.pt"] + (["forecaster.onnx"] if available() else []))
     man = index["intent.pt"]
     assert man["T_obs"] == 30 and man["T_pred"] == 20 and man["C"] == 3 and man["fps"] == 30.0
     assert man["emotions"] == ["happy", "sad", "angry", "neutral"] and len(man["normalisation"]["position_std"]) == 16

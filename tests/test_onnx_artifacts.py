@@ -20,11 +20,11 @@ from ewarenet.models.ecn import ECNConfig, EmotionNet  # noqa: E402
 from ewarenet.tasks.forecast import ForecastTask  # noqa: E402
 from tests.test_contract import clean_run  # noqa: E402
 
+pytestmark = pytest.mark.slow      # exporting takes 5-20 s an artifact on 2 cores
+
 T_OBS, T_PRED = 8, 4
 TOL = 1e-5
-# exporting takes ~10 s an artifact on 2 cores: last_frame in the quick suite, the others in CI's slow one
 DECODING = {"root_relative": "autoregressive"}        # the KV-cached decoder loop, unrolled in the graph
-SLOW_COORDS = [c if c == "last_frame" else pytest.param(c, marks=pytest.mark.slow) for c in COORDS]
 
 
 def _net():
