@@ -76,7 +76,7 @@ def train(cfg: DictConfig, parent: str | None = None) -> dict:
     metrics["data"] = write_split(run_dir, datamodule, run_id)
     if cfg.export and trainable:
         metrics["export"] = export_best(task, trainer.checkpoint_callback.best_model_path, run_dir, datamodule,
-                                        metrics)
+                                        metrics, onnx=bool(cfg.get("export_onnx", True)))
     return finish_run(run_dir, metrics, t0)
 
 

@@ -13,7 +13,8 @@ defaults:
 seed: 0                 # one seed per run: model init, split, augmentation
 resume: false           # true: continue from <run dir>/checkpoints/last.ckpt (reuse hydra.run.dir); or a .ckpt path
 test: true              # evaluate the best-on-validation checkpoint on the test split
-export: true            # write export/ecn.pt + export/manifest.json
+export: true            # write export/: ecn.pt, forecaster.pt, intent.pt and manifest.json
+export_onnx: true       # ... and their .onnx twins, where the onnx extra is installed (pip install -e ".[onnx]")
 
 paths:
   root_dir: ${oc.env:EWARENET_ROOT,.}

@@ -76,11 +76,12 @@ def train_emotion_stage(cfg: DictConfig, run_dir: Path, run_id: str | None, trai
     return done, hydra.utils.instantiate(cfg.model)
 
 
-def export_best(task, best_path: str, run_dir: Path, datamodule, metrics: dict) -> dict:
+def export_best(task, best_path: str, run_dir: Path, datamodule, metrics: dict, onnx: bool = True) -> dict:
     """The task's artifacts (its own ``export``) from its best checkpoint, into ``<run>/export/``, with
-    the run's identity in their manifests; paths relative to the run directory."""
+    the run's identity in their manifests; paths relative to the run directory. ``onnx``: the ``.onnx``
+    twins too, where the onnx extra is installed."""
     best = type(task).load_from_checkpoint(best_path, map_location="cpu").eval()
     identity = {"source_checkpoint": metrics["best_checkpoint"], "run_id": metrics["run_id"],
                 "config_hash": metrics["config_hash"], "seed": metrics["seed"], "trained_on": datamodule.name}
-    written = best.export(run_dir / "export", datamodule, identity)
+    written = best.export(run_dir / "export", datamodule, identity, onnx=onnx)
     return {k: os.path.relpath(v, run_dir) if isinstance(v, Path) else v for k, v in written.items()}

@@ -27,7 +27,7 @@ RUN_OUTPUTS = (RUN_FILE, "config.yaml", "metrics.json", "split.json", "checkpoin
 CHECKPOINT_KEY = "ewarenet_run"      # where a checkpoint carries its run's identity
 # keys that do not change what a run computes: excluded from the config hash (the logger and the
 # callbacks record a run; which checkpoint is tested is the hashed ``checkpoint`` key)
-_NOT_HASHED = ("seed", "paths", "resume", "test", "export", "choices", "hydra", "experiment_supports",
+_NOT_HASHED = ("seed", "paths", "resume", "test", "export", "export_onnx", "choices", "hydra", "experiment_supports",
                "callbacks", "logger")
 # the k-fold test fold: like the seed, runs differing only in it are one row (mean +- std over folds)
 _NOT_HASHED_DATA = ("fold",)

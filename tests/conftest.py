@@ -18,13 +18,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def compose_train(run_dir: Path, overrides: list[str]):
     """Compose conf/train.yaml as ``python train.py <overrides>`` would, with its run directory at
-    ``run_dir``; Hydra's runtime values (output dir, choices) resolve as in a real run."""
+    ``run_dir``; Hydra's runtime values (output dir, choices) resolve as in a real run. The .onnx
+    exports (seconds each) are off unless an override asks for them (``export_onnx=true``)."""
     from hydra import compose, initialize_config_dir
     from hydra.core.hydra_config import HydraConfig
     from omegaconf import open_dict
 
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("train", overrides=[f"hydra.run.dir={run_dir}", *overrides], return_hydra_config=True)
+        cfg = compose("train", overrides=[f"hydra.run.dir={run_dir}", "export_onnx=false", *overrides], return_hydra_config=True)
     cfg.hydra.runtime.output_dir = str(run_dir)
     HydraConfig.instance().set_config(cfg)
     with open_dict(cfg):

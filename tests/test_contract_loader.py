@@ -24,14 +24,14 @@ def export_dir(tmp_path_factory):
     torch.manual_seed(0)
     out = tmp_path_factory.mktemp("export")
     net = EmotionNet(ECNConfig(image_size=[32, 32], channels=[4, 8, 4], padding=1, head="pooled")).eval()
-    export_emotion_net(net, out, fps=30.0, extra=EXTRA)
+    export_emotion_net(net, out, fps=30.0, extra=EXTRA, onnx=False)       # .onnx: tests/test_onnx_artifacts.py
     task = ForecastTask({"name": "transformer", "d_model": 8, "heads": 2, "enc_layers": 1, "dec_layers": 1,
                          "ff": 16}, obs_frames=8, pred_frames=4, channels=3).eval()
     task.norm_mean.copy_(torch.randn(16, 3) * 0.1)
     task.norm_std.copy_(torch.rand(16, 3) + 0.5)
     ecn, _ = load_artifact(out / "ecn.pt")
     export_intent(task.net, task.norm_mean, task.norm_std, out, obs_frames=8, pred_frames=4, coords="last_frame",
-                  fps=30.0, stats=_stats(3), emotion_net=ecn, extra=EXTRA)
+                  fps=30.0, stats=_stats(3), emotion_net=ecn, extra=EXTRA, onnx=False)
     return out
 
 
@@ -176,8 +176,11 @@ x = np.random.default_rng(0).normal(size=(2, t_obs, 16, 3))
 out = {"manifest_ok": art.manifest == man, "torch": "torch" in sys.modules}
 (future,) = art(x, mask=np.ones((2, t_obs, 16), bool), emotion=np.full((2, 4), 0.25))
 out["max_diff"] = float(np.abs(future - (x[:, -t_pred:] + 1)).max())
+(no_mask,) = art(x, emotion=np.full((2, 4), 0.25))     # an optional mask left out: all observed, as the .pt
+out["no_mask_diff"] = float(np.abs(no_mask - future).max())
+out["dtype"] = [str(future.dtype), str(art(x.astype(np.float32), emotion=np.full((2, 4), 0.25))[0].dtype)]
 out["errors"] = []
-for feed in ({"emotion": np.full((2, 4), 0.25)}, {"mask": np.ones((2, t_obs, 16)), "emotion": np.ones((3, 4))}):
+for feed in ({"mask": np.ones((2, t_obs, 16)), "emotion": np.ones((3, 4))}, {"emotion": np.full((2, 4), 0.5)}):
     try:
         art(x, **feed)
     except ValueError as ex:
@@ -194,7 +197,7 @@ def test_load_an_onnx_artifact_without_torch(tmp_path):
     man = tmp_path / "manifest.json"
     man.write_text(json.dumps(real_manifests()["forecaster C=3 last_frame ecn=True"]))
     out = clean_run(ONNX_CLEAN, man, tmp_path / "forecaster.onnx", cwd=tmp_path)
-    assert out["manifest_ok"] and not out["torch"] and out["max_diff"] < 1e-6
-    assert "forecaster.onnx: the ONNX graph takes exactly ['gaits', 'mask', 'emotion']" in out["errors"][0]
-    assert "missing ['mask']" in out["errors"][0]
-    assert "forecaster.onnx: input 'emotion' must have shape ['N', 4] (N = 2)" in out["errors"][1]
+    assert out["manifest_ok"] and not out["torch"] and out["max_diff"] < 1e-6 and out["no_mask_diff"] == 0
+    assert out["dtype"] == ["float32", "float32"]     # cast to the stand-in's float32 graph, whose output it is
+    assert "forecaster.onnx: input 'emotion' must have shape ['N', 4] (N = 2)" in out["errors"][0]
+    assert "forecaster.onnx: emotion must hold probabilities" in out["errors"][1]     # the loader's check

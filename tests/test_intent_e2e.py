@@ -53,12 +53,15 @@ print(json.dumps(out))
 def test_intent_pipeline_roundtrip(train_cfg, tmp_path):
     from train import train
 
-    cfg = train_cfg(["experiment=smoke_intent", "data.obs_frames=30", "data.pred_frames=20"])
+    cfg = train_cfg(["experiment=smoke_intent", "data.obs_frames=30", "data.pred_frames=20", "export_onnx=true"])
     metrics = train(cfg)
     run = Path(cfg.paths.output_dir)
     export = run / "export"
     index = json.loads((export / "manifest.json").read_text())
-    assert sorted(index) == ["ecn.pt", "forecaster.pt", "intent.pt"]
+    from ewarenet.export_onnx import available
+
+    onnx = ["ecn.onnx", "forecaster.onnx", "intent.onnx"] if available() and cfg.export_onnx else []
+    assert sorted(index) == sorted(["ecn.pt", "forecaster.pt", "intent.pt"] + onnx)
     run_id = json.loads((run / "run.json").read_text())["run_id"]      # as README promises: every manifest
     assert index["intent.pt"]["run_id"] == index["forecaster.pt"]["run_id"] == run_id
     assert index["ecn.pt"]["run_id"] == json.loads((run / "ecn" / "run.json").read_text())["run_id"]   # stage 1's
@@ -76,8 +79,7 @@ def test_intent_pipeline_roundtrip(train_cfg, tmp_path):
     with torch.no_grad():
         for x in inputs:
             e, _ = ecn(x)
-            origin = x[:, -1:, :1]
-            futures.append(task(x - origin, torch.ones(x.shape[:3], dtype=torch.bool), e) + origin)
+            futures.append(task(x, torch.ones(x.shape[:3], dtype=torch.bool), e))     # the data's coordinates
             emotions.append(e)
     case = tmp_path / "case.pt"
     torch.save({"inputs": inputs, "emotion": emotions, "future": futures}, case)

@@ -107,7 +107,8 @@ def test_the_task_gives_every_forecaster_the_teacher_in_training_and_none_in_eva
     task.train()
     task.training_step(batch, 0)
     training, teacher = task.net.calls[-1]
-    obs_n, fut_n = task.normalise(batch["obs"]), task.normalise(batch["future"])
+    obs, future, _ = task.in_frame(batch)          # the task's coordinate frame (ewarenet.frame)
+    obs_n, fut_n = task.normalise(obs), task.normalise(future)
     anchor = last_observed(obs_n, batch["obs_mask"])[:, None].expand_as(fut_n)
     assert training and teacher is not None
     fm = batch["future_mask"]

@@ -109,8 +109,8 @@ class EmotionTask(L.LightningModule):
     def configure_optimizers(self):
         return build_optimizer(self.parameters(), self.hparams.optim, self.hparams.scheduler)
 
-    def export(self, out_dir, datamodule, extra: dict | None = None) -> dict:
+    def export(self, out_dir, datamodule, extra: dict | None = None, onnx: bool = True) -> dict:
         """``ecn.pt`` of this network, checked against it (see ewarenet.export.export_emotion)."""
         from ewarenet.export import export_emotion
 
-        return export_emotion(self.net, out_dir, fps=datamodule.fps, extra=extra)
+        return export_emotion(self.net, out_dir, fps=datamodule.fps, extra=extra, onnx=onnx)

@@ -4,10 +4,12 @@
 (``ewarenet.models.registry``), the other keys are its own. Every forecaster is called the same
 way, so the task never asks which one it holds: in training it gets the teacher signal too.
 
-Inside the task, positions are normalised with the training split's per-joint statistics
-(``(x - mean) / std``, stored as buffers so checkpoints and exports carry them); models see and
-predict normalised coordinates; losses are masked MSE in normalised space; metrics are computed
-back in the data's units (metres or pixels). Validation and test always decode free-running
+Batches come in the data's own (global) coordinates; the task's ``frame`` (``ewarenet.frame``, the
+one definition the exported artifacts share) moves them to the forecaster's coordinates (``coords``,
+taken from the datamodule) and normalises them with the training split's per-joint statistics
+(``(x - mean) / std``, buffers so checkpoints and exports carry them); models see and predict
+normalised coordinates; losses are masked MSE in normalised space; metrics are computed in the
+frame's coordinates in the data's units (metres or pixels). Validation and test always decode free-running
 (what users get), never teacher-forced.
 
 Emotion for the gate (``emotion_source``): ``labels`` (the dataset's own, one-hot; unlabelled
@@ -23,6 +25,7 @@ from pathlib import Path
 import lightning as L
 import torch
 
+from ewarenet.frame import COORDS, ForecastFrame
 from ewarenet.metrics import ForecastErrors
 from ewarenet.models.masks import fill_unobserved, last_observed
 from ewarenet.models.registry import build_forecaster
@@ -38,17 +41,27 @@ class ForecastTask(L.LightningModule):
 
     def __init__(self, net: dict, obs_frames: int = 30, pred_frames: int = 30, channels: int = 3,
                  horizons: list[int] | None = None, emotion_source: str = "labels", ecn_path: str | None = None,
-                 optim: dict | None = None, scheduler: dict | None = None):
+                 optim: dict | None = None, scheduler: dict | None = None, coords: str | None = None):
         super().__init__()
         if emotion_source not in EMOTION_SOURCES:
             raise ValueError(f"emotion_source must be one of {EMOTION_SOURCES}, got {emotion_source!r}")
+        if coords is not None and coords not in COORDS:
+            raise ValueError(f"coords must be one of {COORDS}, got {coords!r}")
         self.save_hyperparameters()
         self.net = build_forecaster(net, obs_frames, pred_frames, channels)
         self.horizons = [h for h in (horizons or [5, 10, 15, 30]) if 1 <= h <= pred_frames]
-        self.register_buffer("norm_mean", torch.zeros(NUM_JOINTS, channels))
-        self.register_buffer("norm_std", torch.ones(NUM_JOINTS, channels))
+        # coords=None: the datamodule's, recorded in hparams at setup (so checkpoints carry it)
+        self.frame = ForecastFrame.identity(coords or "last_frame", NUM_JOINTS, channels)
         self.errors = torch.nn.ModuleDict({s: ForecastErrors(pred_frames) for s in ("val", "test")})
         self._ecn: list = []     # a plain list: the frozen ECN is not part of this task's state_dict
+
+    @property
+    def norm_mean(self) -> torch.Tensor:
+        return self.frame.mean
+
+    @property
+    def norm_std(self) -> torch.Tensor:
+        return self.frame.std
 
     @property
     def trainable(self) -> bool:
@@ -56,12 +69,21 @@ class ForecastTask(L.LightningModule):
 
     def setup(self, stage: str) -> None:
         dm = getattr(self.trainer, "datamodule", None) if self._trainer is not None else None
+        if dm is not None and getattr(dm, "coords", None):
+            self.use_coords(dm.coords)
         if stage == "fit" and dm is not None and getattr(dm, "stats", None):
             if dm.channels != self.hparams.channels:
                 raise ValueError(f"the data has C = {dm.channels} coordinates but the model was built for "
                                  f"channels={self.hparams.channels}")
             self.norm_mean.copy_(torch.tensor(dm.stats["position_mean"]))
             self.norm_std.copy_(torch.tensor(dm.stats["position_std"]))
+
+    def use_coords(self, coords: str) -> None:
+        """The data's coordinate frame; a task trained in another one refuses it."""
+        if self.hparams.get("coords") not in (None, coords):
+            raise ValueError(f"this forecaster was trained in coords={self.hparams.coords!r}, the data has "
+                             f"coords={coords!r}")
+        self.hparams["coords"] = self.frame.coords = coords
 
     # --- emotion ------------------------------------------------------------------------------
     def emotion(self, batch) -> torch.Tensor:
@@ -82,23 +104,38 @@ class ForecastTask(L.LightningModule):
             if not path.is_file():
                 raise FileNotFoundError(f"emotion_source=ecn: no exported emotion network at {path}")
             self._ecn.append(torch.jit.load(str(path), map_location="cpu").eval())
-        with torch.no_grad():
-            gaits = fill_unobserved(batch["obs"].float(), batch["obs_mask"]).cpu()
+        with torch.no_grad():       # what intent.pt feeds its emotion network (one definition: the frame's)
+            gaits = self.frame.emotion_input(batch["obs"], batch["obs_mask"]).cpu()
             probs, _ = self._ecn[0](gaits)
         return probs.to(batch["obs"].device)
 
-    # --- model in normalised coordinates --------------------------------------------------------
-    def normalise(self, x: torch.Tensor) -> torch.Tensor:
-        return (x - self.norm_mean) / self.norm_std
+    # --- the forecaster's frame (ewarenet.frame: coordinates + normalisation, as in intent.pt) ---------
+    def normalise(self, rel: torch.Tensor) -> torch.Tensor:
+        """Frame coordinates -> the network's (normalised, float32)."""
+        return self.frame.normalise(rel)
 
-    def denormalise(self, x: torch.Tensor) -> torch.Tensor:
-        return x * self.norm_std + self.norm_mean
+    def denormalise(self, y: torch.Tensor) -> torch.Tensor:
+        return self.frame.denormalise(y)
+
+    def in_frame(self, batch) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """A batch's observed and true future gaits in the frame's coordinates, and the future's origin."""
+        obs, origin = self.frame.relative(batch["obs"], batch["obs_mask"])
+        return obs, self.frame.future_relative(batch["future"], batch["future_mask"], origin), origin
 
     def forward(self, obs: torch.Tensor, obs_mask: torch.Tensor, emotion: torch.Tensor) -> torch.Tensor:
-        return self.denormalise(self.net(self.normalise(obs), obs_mask, emotion))
+        """Observed gaits in the data's coordinates -> the free-running forecast in them (as intent.pt)."""
+        x, origin = self.frame.encode(obs, obs_mask)
+        return self.frame.decode(self.net(x, obs_mask, emotion), origin)
+
+    def predict_in_frame(self, batch) -> tuple[torch.Tensor, torch.Tensor]:
+        """(free-running forecast, true future), both in the frame's coordinates: what the metrics compare."""
+        obs, future, _ = self.in_frame(batch)
+        pred = self.denormalise(self.net(self.normalise(obs), batch["obs_mask"], self.emotion(batch)))
+        return pred, future
 
     def training_step(self, batch, batch_idx):
-        obs_n, fut_n = self.normalise(batch["obs"]), self.normalise(batch["future"])
+        obs, future, _ = self.in_frame(batch)
+        obs_n, fut_n = self.normalise(obs), self.normalise(future)
         e = self.emotion(batch)
         # the teacher signal (models that teacher-force read it, the others ignore it) must not carry
         # the fill values of unobserved future joints: they hold their last observed position
@@ -111,8 +148,8 @@ class ForecastTask(L.LightningModule):
         return loss
 
     def _eval_step(self, batch, split):
-        pred = self(batch["obs"], batch["obs_mask"], self.emotion(batch))
-        self.errors[split].update(pred, batch["future"], batch["future_mask"])
+        pred, future = self.predict_in_frame(batch)
+        self.errors[split].update(pred, future, batch["future_mask"])
 
     def _eval_epoch_end(self, split):
         e = self.errors[split].compute()
@@ -151,8 +188,9 @@ class ForecastTask(L.LightningModule):
         pick = torch.unique(torch.linspace(0, n - 1, min(k, n)).long())      # spread over the batch
         sub = {key: (v[pick] if torch.is_tensor(v) else v) for key, v in batch.items()}
         with torch.no_grad():
-            pred = self(sub["obs"], sub["obs_mask"], self.emotion(sub))
-        fig = forecast_figure(sub["obs"].cpu().numpy(), sub["future"].cpu().numpy(),
+            pred, future = self.predict_in_frame(sub)
+            obs = self.in_frame(sub)[0]
+        fig = forecast_figure(obs.cpu().numpy(), future.cpu().numpy(),
                               pred.cpu().numpy(), PARENTS, title=self.hparams.net["name"])
         root = getattr(self.trainer, "default_root_dir", None)
         if root:
@@ -174,13 +212,15 @@ class ForecastTask(L.LightningModule):
         return build_optimizer(self.parameters(), self.hparams.optim or {"name": "adamw", "lr": 1e-3},
                                self.hparams.scheduler)
 
-    def export(self, out_dir, datamodule, extra: dict | None = None) -> dict:
+    def export(self, out_dir, datamodule, extra: dict | None = None, onnx: bool = True) -> dict:
         """``forecaster.pt`` and ``intent.pt`` of this model, in the datamodule's coordinate frame and with
         its normalisation (see ewarenet.export.export_forecaster)."""
         from ewarenet.export import export_forecaster
 
         hp = self.hparams
+        if hp.get("coords") not in (None, datamodule.coords):      # None: a task that never saw data
+            raise ValueError(f"this forecaster was trained in coords={hp.coords!r}, not coords={datamodule.coords!r}")
         return export_forecaster(self.net, self.norm_mean, self.norm_std, out_dir, emotion_source=hp.emotion_source,
                                  ecn_path=hp.ecn_path, obs_frames=hp.obs_frames, pred_frames=hp.pred_frames,
                                  coords=datamodule.coords, fps=datamodule.fps, stats=datamodule.stats,
-                                 extra={"model": dict(hp.net), **(extra or {})})
+                                 extra={"model": dict(hp.net), **(extra or {})}, onnx=onnx)
