@@ -15,7 +15,7 @@ import torch
 from torch import nn
 
 from ewarenet.models.masks import fill_unobserved, last_observed
-from ewarenet.models.registry import check_sizes, register_forecaster
+from ewarenet.models.registry import ForecasterSizes, register_forecaster
 
 
 def dct_matrix(n: int) -> torch.Tensor:
@@ -29,18 +29,14 @@ def dct_matrix(n: int) -> torch.Tensor:
 
 
 @dataclass
-class DCTMLPConfig:
-    joints: int = 16
-    channels: int = 3
-    obs_frames: int = 30
-    pred_frames: int = 30
+class DCTMLPConfig(ForecasterSizes):
     dim: int = 64                     # spatial width inside the blocks (input features: J*C + J)
     blocks: int = 4
     norm: str = "layernorm"           # "layernorm" (over the spatial features, as siMLPe) | "none"
     spatial_fc: bool = False          # also a spatial FC in every block (siMLPe's default: temporal only)
 
     def __post_init__(self):
-        check_sizes(self.joints, self.channels, self.obs_frames, self.pred_frames)
+        super().__post_init__()
         if self.dim < 1 or self.blocks < 0:
             raise ValueError(f"dim must be >= 1 and blocks >= 0, got {self.dim}, {self.blocks}")
         if self.norm not in ("layernorm", "none"):

@@ -15,15 +15,11 @@ import torch
 from torch import nn
 
 from ewarenet.models.masks import fill_unobserved, last_observed
-from ewarenet.models.registry import check_sizes, register_forecaster
+from ewarenet.models.registry import ForecasterSizes, register_forecaster
 
 
 @dataclass
-class GRUSeq2SeqConfig:
-    joints: int = 16
-    channels: int = 3
-    obs_frames: int = 30
-    pred_frames: int = 30
+class GRUSeq2SeqConfig(ForecasterSizes):
     hidden: int = 128
     layers: int = 1
     dropout: float = 0.0              # on the embedded inputs, and between GRU layers
@@ -31,7 +27,7 @@ class GRUSeq2SeqConfig:
     offset_inputs: bool = True        # also feed each pose's displacement from the anchor (see below)
 
     def __post_init__(self):
-        check_sizes(self.joints, self.channels, self.obs_frames, self.pred_frames)
+        super().__post_init__()
         if self.hidden < 1 or self.layers < 1:
             raise ValueError(f"hidden and layers must be >= 1, got {self.hidden}, {self.layers}")
         if not 0.0 <= self.dropout < 1.0:

@@ -122,11 +122,19 @@ def _discover() -> None:
     _discovered = True
 
 
-def check_sizes(joints: int, channels: int, obs_frames: int, pred_frames: int) -> None:
-    """For model configs: every size at least 1."""
-    if joints < 1 or channels < 1 or obs_frames < 1 or pred_frames < 1:
-        raise ValueError(f"joints, channels, obs_frames and pred_frames must be >= 1, got "
-                         f"{joints}, {channels}, {obs_frames}, {pred_frames}")
+@dataclasses.dataclass
+class ForecasterSizes:
+    """The fields every forecaster's config dataclass starts with (subclass it); the registry fills
+    them in from the task. Subclasses that define ``__post_init__`` call ``super().__post_init__()``."""
+    joints: int = 16
+    channels: int = 3
+    obs_frames: int = 30
+    pred_frames: int = 30
+
+    def __post_init__(self):
+        if min(self.joints, self.channels, self.obs_frames, self.pred_frames) < 1:
+            raise ValueError(f"joints, channels, obs_frames and pred_frames must be >= 1, got {self.joints}, "
+                             f"{self.channels}, {self.obs_frames}, {self.pred_frames}")
 
 
 def num_parameters(module: nn.Module, trainable_only: bool = True) -> int:

@@ -34,15 +34,11 @@ import torch.nn.functional as F
 from torch import nn
 
 from ewarenet.models.masks import last_observed
-from ewarenet.models.registry import register_forecaster
+from ewarenet.models.registry import ForecasterSizes, register_forecaster
 
 
 @dataclass
-class ForecasterConfig:
-    joints: int = 16
-    channels: int = 3
-    obs_frames: int = 30
-    pred_frames: int = 30
+class ForecasterConfig(ForecasterSizes):
     d_model: int = 128
     heads: int = 4
     enc_layers: int = 3
@@ -54,6 +50,7 @@ class ForecasterConfig:
     sampling_prob: float = 0.5        # autoregressive training: share of own predictions fed back
 
     def __post_init__(self):
+        super().__post_init__()
         if self.gating not in ("multiply", "none"):
             raise ValueError(f"gating must be 'multiply' or 'none', got {self.gating!r}")
         if self.decoding not in ("parallel", "autoregressive"):
