@@ -14,6 +14,7 @@ source:
   labels_from_keys: false
   on_error: raise       # raise | skip (skips are logged and counted in split.json)
   fps: 30.0
+  cache_dir: null       # e.g. ${paths.root_dir}/.ewarenet_cache: keep the read, keyed on the files' contents
 split_by: subject       # the actor the key names (001_Angry, ale_walk_an_1_fin: 51 actors x 4 gaits in
                         # EWalk; formats/actors.py); keys that name nobody are their own group
 batch_size: 32

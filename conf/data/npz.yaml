@@ -10,4 +10,5 @@ source:
   root: ${paths.data_dir}/npz
   fps: 30.0             # used for files without an fps array
   on_error: raise       # raise | skip
+  cache_dir: null       # e.g. ${paths.root_dir}/.ewarenet_cache: keep the read, keyed on the files' contents
 split_by: subject       # the file's subject ids (falls back to track_id, then the key)
