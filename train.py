@@ -3,7 +3,7 @@
 With no arguments this is the intent pipeline: the Emotion Context Network is trained first (the
 ``ecn`` block of the config, into ``<run>/ecn/``), then the emotion-gated forecaster on the
 synthetic walkers with emotion from that network; ``export/`` gets ``ecn.pt``, ``forecaster.pt``
-and ``intent.pt``. ``model=ecn_cpu data=<emotion data>`` trains the emotion network alone.
+and ``intent.pt`` (and their ``.onnx`` twins with the onnx extra installed). ``model=ecn_cpu data=<emotion data>`` trains the emotion network alone.
 Models with nothing to train (zero / constant velocity) are evaluated on validation and test.
 
 ``train(cfg)`` runs in-process too (tests call it with a composed config). A run directory holds one
@@ -11,7 +11,7 @@ run: ``run.json`` (its ``run_id``, also written into config.yaml, split.json, me
 checkpoint; a fresh run refuses a directory that holds another), ``config.yaml`` (resolved),
 ``checkpoints/`` (best on validation + last), ``tensorboard/``,
 ``split.json`` (which gait went where), ``metrics.json`` (test metrics of the best checkpoint) and
-``export/ecn.pt`` + ``export/manifest.json``.
+``export/`` (the artifacts and ``manifest.json``, their index).
 
 The steps live beside it: the config checks in ``ewarenet/checks.py``, the run's identity, resume
 rules and files in ``ewarenet/runs.py``, the pipeline's emotion stage and the export in
