@@ -44,6 +44,32 @@ Modes: ``"cycle"`` (like EWalk): root-centred (joint 0 is exactly 0), heading 0,
 ``"walk"`` (like NTU): a global trajectory over the floor y = 0 (path centred at a random point
 within 2 m of the origin), random initial heading, gently curving path (yaw rate up to 20 deg/s,
 slowly varying), body facing the path tangent, pelvis height from the stance leg plus bounce.
+
+Emotion in the future (``emotion_future``, walk mode only; 0 = off, today's walkers bit for bit):
+the walkers above carry their emotion only in the gait an encoder observes, so knowing the
+emotion cannot help a forecaster beyond that gait. With ``emotion_future = k > 0`` each walker
+changes its motion once, at a random time uniform in ``EVENT_RANGE`` of the walk (1-4 s of a
+150-frame walk, so inside the future of some 30 + 30 windows), easing in over ``FUTURE_RAMP``
+seconds, in an emotion-dependent way (``FUTURE_TABLE``, at k = 1):
+
+=======  ===========================  =================================================
+emotion  speed after the change       heading after the change
+=======  ===========================  =================================================
+happy    x exp(+-U(0.10, 0.25)):       an added turn of +-U(10, 30) deg/s (random sign)
+         10-28 % faster or slower
+sad      x exp(-0.357) = x 0.70       unchanged (keeps curving as before)
+angry    unchanged                    straightens: the ongoing yaw rate is removed
+neutral  unchanged                    unchanged
+=======  ===========================  =================================================
+
+k scales the log speed change and the added turn; the share of the yaw rate removed is
+min(1, k). Cadence scales with the speed (the stride length stays), so feet do not slide. The
+directions follow the between-emotion differences above (sad gaits slower; angry gaits
+forceful and direct; happy gaits livelier); the studies measured those between emotion
+conditions, not changes within a walk, so the magnitudes and the within-walk change are chosen,
+not fitted: a controlled check of emotion gating, not a model of real pedestrians. Frames before
+the change are exactly those of ``emotion_future = 0``; the change is drawn after everything else
+from the same seed, so the same seed gives the same walkers and change times at every k.
 """
 from __future__ import annotations
 
@@ -92,6 +118,18 @@ _MAX_YAW_RATE = 20.0             # deg/s in walk mode
 CADENCE_SHARE = 0.6              # share of a speed deviation carried by cadence
 COMPLIANCE = 0.6                 # share of the rigid-leg pelvis drop that is kept
 
+# emotion_future at strength 1, per emotion (paper order): (log speed change, (lo, hi) of an
+# added random-sign log speed change, (lo, hi) of an added random-sign turn rate in deg/s, share
+# of the ongoing yaw rate removed). Chosen directions, not fitted magnitudes (module docstring).
+FUTURE_TABLE: dict[str, tuple[float, tuple[float, float], tuple[float, float], float]] = {
+    "happy":   (0.0, (0.10, 0.25), (10.0, 30.0), 0.0),
+    "sad":     (float(np.log(0.7)), (0.0, 0.0), (0.0, 0.0), 0.0),
+    "angry":   (0.0, (0.0, 0.0), (0.0, 0.0), 1.0),
+    "neutral": (0.0, (0.0, 0.0), (0.0, 0.0), 0.0),
+}
+EVENT_RANGE = (0.2, 0.8)         # change time, as fractions of the walk's duration
+FUTURE_RAMP = 0.5                # s over which the change eases in
+
 
 @dataclass
 class SyntheticGaits:
@@ -101,6 +139,9 @@ class SyntheticGaits:
     heading: np.ndarray    # (N,) float32, initial heading in degrees (0 in cycle mode)
     fps: float
     style: dict[str, np.ndarray]  # per-gait style parameters actually used, each (N,)
+    # emotion_future > 0 only: per-gait change "time" (s), "speed_factor", "turn_rate" (deg/s)
+    # and "straighten" (share of the yaw rate removed), each (N,); None when off
+    future: dict[str, np.ndarray] | None = None
 
 
 def _check_emotions(emotions, n: int) -> np.ndarray:
@@ -184,7 +225,9 @@ def _pose_chunk(st: dict[str, np.ndarray], seg: dict[str, np.ndarray], phase0: n
     """Joint positions ``(n, T, 16, 3)`` float32 for one chunk of gaits (all arrays are per gait)."""
     col = lambda a: np.asarray(a, np.float64)[:, None]  # noqa: E731  (n,) -> (n, 1) for broadcasting
     rad = np.deg2rad
-    phi = 2.0 * np.pi * col(st["cadence"] / 2.0) * t[None, :] + col(phase0)  # left-leg phase (n, T)
+    warp = None if walk is None or "event_time" not in walk else _future_warp(t, walk)
+    tau = t[None, :] if warp is None else warp[1]  # gait time: cadence follows the speed change
+    phi = 2.0 * np.pi * col(st["cadence"] / 2.0) * tau + col(phase0)  # left-leg phase (n, T)
     phi_l, phi_r = phi, phi + np.pi                                           # legs in antiphase
     two = 2.0 * phi  # the trunk nods once per step
 
@@ -245,24 +288,77 @@ def _pose_chunk(st: dict[str, np.ndarray], seg: dict[str, np.ndarray], phase0: n
     dt = t[1] - t[0]
     hd = col(walk["heading"]) + col(walk["yaw_rate"]) * t + col(walk["yaw_wobble"] / walk["wobble_omega"]) * (
         np.cos(col(walk["wobble_phase"])) - np.cos(col(walk["wobble_omega"]) * t + col(walk["wobble_phase"])))
-    h = rad(hd)
-    h_mid = rad(0.5 * (hd[:, 1:] + hd[:, :-1]))  # midpoint rule for the path integral
     step = col(st["speed"]) * dt
-    x = np.concatenate([np.zeros((n, 1)), np.cumsum(-np.sin(h_mid) * step, 1)], 1)
-    z = np.concatenate([np.zeros((n, 1)), np.cumsum(-np.cos(h_mid) * step, 1)], 1)
+    x, z = base_x, base_z = _path(hd, step)
+    if warp is not None:
+        speed, turn = warp[0], warp[2]
+        hd = hd + turn
+        x, z = _path(hd, step * 0.5 * (speed[:, 1:] + speed[:, :-1]))
+    h = rad(hd)
     # the path's mean lies at the random centre: coordinates stay small, so float32 keeps bone
-    # lengths constant to a few 1e-6 (relative) even for long walks
-    x = x - x.mean(1, keepdims=True) + col(walk["cx"])
-    z = z - z.mean(1, keepdims=True) + col(walk["cz"])
+    # lengths constant to a few 1e-6 (relative) even for long walks. The unchanged path sets the
+    # offset, so an emotion change leaves the frames before it exactly as they were.
+    x = x - base_x.mean(1, keepdims=True) + col(walk["cx"])
+    z = z - base_z.mean(1, keepdims=True) + col(walk["cz"])
     side = _yaw(np.stack([sway, 0.0 * sway, 0.0 * sway], -1), h)
     root = np.stack([x, height, z], -1) + side
     world = _yaw(local, h[:, :, None]) + root[:, :, None, :]
     return world.astype(np.float32)
 
 
+def _path(hd: np.ndarray, step: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Uncentred floor path x, z (n, T) from headings ``hd`` (deg, n x T) and per-frame step
+    lengths ``step`` (n x 1 or n x T-1), by the midpoint rule."""
+    h_mid = np.deg2rad(0.5 * (hd[:, 1:] + hd[:, :-1]))
+    zero = np.zeros((hd.shape[0], 1))
+    x = np.concatenate([zero, np.cumsum(-np.sin(h_mid) * step, 1)], 1)
+    z = np.concatenate([zero, np.cumsum(-np.cos(h_mid) * step, 1)], 1)
+    return x, z
+
+
+def _cumulative(rate: np.ndarray, dt: float) -> np.ndarray:
+    """Trapezoid integral of ``rate`` (n, T) from the first frame; exactly 0 while rate is 0."""
+    return np.concatenate([np.zeros((rate.shape[0], 1)),
+                           np.cumsum(0.5 * (rate[:, 1:] + rate[:, :-1]) * dt, 1)], 1)
+
+
+def _future_warp(t: np.ndarray, walk: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The emotion change (``emotion_future``): speed factor (n, T), warped gait time (n, T, s)
+    and added heading (n, T, deg); exactly 1, t and 0 before each walker's change time."""
+    col = lambda a: np.asarray(a, np.float64)[:, None]  # noqa: E731
+    u = np.clip((t[None, :] - col(walk["event_time"])) / FUTURE_RAMP, 0.0, 1.0)
+    ease = u * u * (3.0 - 2.0 * u)                       # smoothstep: no jerk at either end
+    speed = np.exp(col(np.log(walk["speed_factor"])) * ease)
+    dt = float(t[1] - t[0])
+    # heading rate of the unchanged walk (derivative of its heading in _pose_chunk), deg/s
+    rate = col(walk["yaw_rate"]) + col(walk["yaw_wobble"]) * np.sin(
+        col(walk["wobble_omega"]) * t + col(walk["wobble_phase"]))
+    turn = _cumulative(ease * (col(walk["turn_rate"]) - col(walk["straighten"]) * rate), dt)
+    return speed, t[None, :] + _cumulative(speed - 1.0, dt), turn
+
+
+def _draw_future(rng: np.random.Generator, emotion: np.ndarray, strength: float,
+                 duration: float) -> dict[str, np.ndarray]:
+    """Per-gait emotion change at ``strength`` (``FUTURE_TABLE`` scaled; see the module docstring)."""
+    table = [FUTURE_TABLE[e] for e in EMOTIONS]
+    n = len(emotion)
+    time = rng.uniform(*EVENT_RANGE, n) * duration
+    u_speed, u_turn = rng.uniform(0.0, 1.0, (2, n))
+    sign_speed, sign_turn = rng.choice([-1.0, 1.0], (2, n))
+
+    def spread(i, u, sign):
+        lo, hi = np.array([row[i] for row in table]).T
+        return sign * (lo[emotion] + u * (hi[emotion] - lo[emotion]))
+
+    log_speed = np.array([row[0] for row in table])[emotion] + spread(1, u_speed, sign_speed)
+    return {"event_time": time, "speed_factor": np.exp(strength * log_speed),
+            "turn_rate": strength * spread(2, u_turn, sign_turn),
+            "straighten": np.minimum(1.0, strength * np.array([row[3] for row in table])[emotion])}
+
+
 def generate_gaits(n: int, seed: int = 0, *, frames: int = 75, fps: float = 30.0, mode: str = "cycle",
                    emotions: np.ndarray | None = None, gaits_per_subject: int = 4,
-                   style_noise: float = 1.0) -> SyntheticGaits:
+                   style_noise: float = 1.0, emotion_future: float = 0.0) -> SyntheticGaits:
     """Generate ``n`` procedural walkers; deterministic for a given seed and arguments.
 
     ``emotions``: per-gait labels in ``skeleton.EMOTIONS`` order; None gives balanced labels
@@ -270,6 +366,8 @@ def generate_gaits(n: int, seed: int = 0, *, frames: int = 75, fps: float = 30.0
     emotions when the labels are balanced, like EWalk's actors). The same seed draws the same
     walkers in both modes; "walk" only adds the trajectory. ``style["yaw_rate"]`` is the constant
     part of the turning rate (deg/s), ``style["phase"]`` the initial gait phase (rad).
+    ``emotion_future`` (walk mode): strength of the emotion-dependent change of motion within each
+    walk (module docstring); 0 = off, 1 = the documented default strength.
     """
     if mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
@@ -284,6 +382,11 @@ def generate_gaits(n: int, seed: int = 0, *, frames: int = 75, fps: float = 30.0
         raise ValueError(f"gaits_per_subject must be a positive integer, got {gaits_per_subject!r}")
     if not np.isfinite(style_noise) or style_noise < 0:
         raise ValueError(f"style_noise must be >= 0, got {style_noise!r}")
+    if isinstance(emotion_future, bool) or not isinstance(emotion_future, (int, float, np.integer, np.floating)) \
+            or not np.isfinite(emotion_future) or emotion_future < 0:
+        raise ValueError(f"emotion_future must be a number >= 0, got {emotion_future!r}")
+    if emotion_future > 0 and mode != "walk":
+        raise ValueError(f"emotion_future changes a walker's path: it needs mode='walk', got mode={mode!r}")
     n, frames, fps = int(n), int(frames), float(fps)
     rng = np.random.default_rng(seed)
 
@@ -334,6 +437,8 @@ def generate_gaits(n: int, seed: int = 0, *, frames: int = 75, fps: float = 30.0
             "wobble_omega": 2.0 * np.pi / rng.uniform(4.0, 10.0, n),
             "wobble_phase": rng.uniform(0, 2 * np.pi, n),
         }
+        if emotion_future > 0:  # drawn last: every earlier draw, hence the walkers, is unchanged
+            walk.update(_draw_future(rng, emotion, float(emotion_future), (frames - 1) / fps))
 
     t = np.arange(frames) / fps
     gaits = np.empty((n, frames, NUM_JOINTS, 3), np.float32)
@@ -350,23 +455,28 @@ def generate_gaits(n: int, seed: int = 0, *, frames: int = 75, fps: float = 30.0
                  yaw_rate=np.zeros(n) if walk is None else walk["yaw_rate"])
     return SyntheticGaits(gaits=gaits, emotion=emotion.astype(np.int64), subject=subject.astype(np.int64),
                           heading=heading.astype(np.float32), fps=fps,
-                          style={k: np.asarray(v, np.float32) for k, v in style.items()})
+                          style={k: np.asarray(v, np.float32) for k, v in style.items()},
+                          future=None if walk is None or "event_time" not in walk else {
+                              "time": walk["event_time"].astype(np.float32),
+                              **{k: walk[k].astype(np.float32) for k in ("speed_factor", "turn_rate", "straighten")}})
 
 
 def synthetic_emotion_records(n: int = 2000, seed: int = 0, *, frames: int = 75, fps: float = 30.0,
                               mode: str = "cycle", gaits_per_subject: int = 4, style_noise: float = 1.0,
-                              min_frames: int | None = None) -> ReadResult:
+                              min_frames: int | None = None, emotion_future: float = 0.0) -> ReadResult:
     """``generate_gaits`` as a ``ReadResult`` of ``GaitRecord``s (balanced emotions).
 
     With ``min_frames`` each record is a random window of random length in
-    ``[min_frames, frames]`` (seeded), mimicking EWalk's variable-length gaits.
+    ``[min_frames, frames]`` (seeded), mimicking EWalk's variable-length gaits. ``emotion_future``:
+    see ``generate_gaits``; when on, ``meta["future"]`` holds the walker's change (time in s from
+    the record's first frame).
     """
     if min_frames is not None:
         if isinstance(min_frames, bool) or not isinstance(min_frames, (int, np.integer)) \
                 or not 1 <= min_frames <= frames:
             raise ValueError(f"min_frames must be an integer in [1, frames={frames}], got {min_frames!r}")
     g = generate_gaits(n, seed, frames=frames, fps=fps, mode=mode, gaits_per_subject=gaits_per_subject,
-                       style_noise=style_noise)
+                       style_noise=style_noise, emotion_future=emotion_future)
     if min_frames is None:
         length, start = np.full(n, frames), np.zeros(n, np.int64)
     else:
@@ -377,9 +487,12 @@ def synthetic_emotion_records(n: int = 2000, seed: int = 0, *, frames: int = 75,
     for i in range(n):
         e, s, L = int(g.emotion[i]), int(start[i]), int(length[i])
         key = f"synthetic_{i:05d}_{EMOTIONS[e]}"
+        meta = {"mode": mode, "heading": float(g.heading[i]), "start_frame": s,
+                "style": {k: float(v[i]) for k, v in g.style.items()}}
+        if g.future is not None:
+            meta["future"] = {k: float(v[i]) for k, v in g.future.items()}
+            meta["future"]["time"] -= s / g.fps
         records.append(GaitRecord(
             key=key, gait=np.ascontiguousarray(g.gaits[i, s:s + L]), mask=None, emotion=e, fps=g.fps,
-            subject=f"s{int(g.subject[i]):04d}", sequence=key, source="synthetic",
-            meta={"mode": mode, "heading": float(g.heading[i]), "start_frame": s,
-                  "style": {k: float(v[i]) for k, v in g.style.items()}}))
+            subject=f"s{int(g.subject[i]):04d}", sequence=key, source="synthetic", meta=meta))
     return ReadResult(records=records)

@@ -14,6 +14,8 @@ source:
   mode: walk
   gaits_per_subject: 4
   style_noise: 1.0
+  emotion_future: 0.0   # >0: each walker changes its motion once, emotion-dependently (sad slow
+                        # down, angry straighten, happy vary; ewarenet/synthetic.py); 1 = default strength
 stride: 15              # 7 windows per 150-frame walk
 split_by: subject       # windows of one walker never straddle splits
 batch_size: 128
