@@ -56,20 +56,21 @@ seconds, in an emotion-dependent way (``FUTURE_TABLE``, at k = 1):
 emotion  speed after the change       heading after the change
 =======  ===========================  =================================================
 happy    x exp(+-U(0.10, 0.25)):       an added turn of +-U(10, 30) deg/s (random sign)
-         10-28 % faster or slower
+         10-28 % faster or 10-22 % slower
 sad      x exp(-0.357) = x 0.70       unchanged (keeps curving as before)
 angry    unchanged                    straightens: the ongoing yaw rate is removed
 neutral  unchanged                    unchanged
 =======  ===========================  =================================================
 
 k scales the log speed change and the added turn; the share of the yaw rate removed is
-min(1, k). Cadence scales with the speed (the stride length stays), so feet do not slide. The
-directions follow the between-emotion differences above (sad gaits slower; angry gaits
-forceful and direct; happy gaits livelier); the studies measured those between emotion
-conditions, not changes within a walk, so the magnitudes and the within-walk change are chosen,
-not fitted: a controlled check of emotion gating, not a model of real pedestrians. Frames before
-the change are exactly those of ``emotion_future = 0``; the change is drawn after everything else
-from the same seed, so the same seed gives the same walkers and change times at every k.
+min(1, k). Cadence scales with the speed (the stride length stays), so feet do not slide. Only
+"sad walkers slow down" echoes a reported finding (sad gaits are slower, in the studies above);
+those studies compare whole gaits between emotion conditions, not changes within a walk. "Angry
+keep speed and heading" and "happy vary more" are chosen directions, and every magnitude here
+is chosen, not fitted: a controlled check of emotion gating, not a model of real pedestrians.
+Frames before the change are exactly those of ``emotion_future = 0``; the change is drawn after
+everything else from the same seed, so the same seed gives the same walkers and change times at
+every k.
 """
 from __future__ import annotations
 
@@ -382,7 +383,8 @@ def generate_gaits(n: int, seed: int = 0, *, frames: int = 75, fps: float = 30.0
         raise ValueError(f"gaits_per_subject must be a positive integer, got {gaits_per_subject!r}")
     if not np.isfinite(style_noise) or style_noise < 0:
         raise ValueError(f"style_noise must be >= 0, got {style_noise!r}")
-    if isinstance(emotion_future, bool) or not isinstance(emotion_future, (int, float, np.integer, np.floating)) \
+    number = (int, float, np.integer, np.floating)
+    if isinstance(emotion_future, bool) or not isinstance(emotion_future, number) \
             or not np.isfinite(emotion_future) or emotion_future < 0:
         raise ValueError(f"emotion_future must be a number >= 0, got {emotion_future!r}")
     if emotion_future > 0 and mode != "walk":
@@ -453,12 +455,13 @@ def generate_gaits(n: int, seed: int = 0, *, frames: int = 75, fps: float = 30.0
     style["hip_amplitude"] = np.rad2deg(style["hip_amplitude"])
     style.update(stride_length=2.0 * step_len, height=height[subject], phase=phase0,
                  yaw_rate=np.zeros(n) if walk is None else walk["yaw_rate"])
+    future = None
+    if walk is not None and "event_time" in walk:
+        future = {"time": walk["event_time"].astype(np.float32),
+                  **{k: walk[k].astype(np.float32) for k in ("speed_factor", "turn_rate", "straighten")}}
     return SyntheticGaits(gaits=gaits, emotion=emotion.astype(np.int64), subject=subject.astype(np.int64),
                           heading=heading.astype(np.float32), fps=fps,
-                          style={k: np.asarray(v, np.float32) for k, v in style.items()},
-                          future=None if walk is None or "event_time" not in walk else {
-                              "time": walk["event_time"].astype(np.float32),
-                              **{k: walk[k].astype(np.float32) for k in ("speed_factor", "turn_rate", "straighten")}})
+                          style={k: np.asarray(v, np.float32) for k, v in style.items()}, future=future)
 
 
 def synthetic_emotion_records(n: int = 2000, seed: int = 0, *, frames: int = 75, fps: float = 30.0,

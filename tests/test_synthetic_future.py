@@ -130,7 +130,8 @@ def test_records_carry_the_change_relative_to_their_first_frame():
     whole = synthetic_emotion_records(20, 2, frames=150, mode="walk", emotion_future=1.0)
     crop = synthetic_emotion_records(20, 2, frames=150, mode="walk", emotion_future=1.0, min_frames=60)
     for a, b in zip(whole.records, crop.records):
-        assert b.meta["future"]["time"] == pytest.approx(a.meta["future"]["time"] - b.meta["start_frame"] / 30.0)
+        shift = b.meta["start_frame"] / 30.0
+        assert b.meta["future"]["time"] == pytest.approx(a.meta["future"]["time"] - shift)
 
 
 @pytest.mark.parametrize("kwargs, match", [
