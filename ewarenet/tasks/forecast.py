@@ -27,7 +27,7 @@ import torch
 
 from ewarenet.frame import COORDS, ForecastFrame
 from ewarenet.metrics import ForecastErrors
-from ewarenet.models.masks import fill_unobserved, last_observed
+from ewarenet.models.masks import last_observed
 from ewarenet.models.registry import build_forecaster
 from ewarenet.skeleton import NUM_EMOTIONS, NUM_JOINTS
 from ewarenet.tasks.optim import build_optimizer, sync_cosine_horizon
