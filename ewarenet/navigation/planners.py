@@ -1,5 +1,12 @@
 """Planners behind one interface, the one the learned policy will implement too:
-``reset()`` at an episode's start and ``act(observation) -> [v, w]`` (the world's action).
+``reset(env)`` at an episode's start and ``act(observation, info) -> [v, w]`` (the world's action).
+
+What a planner may know: the static map and its own limits (``env.unwrapped.scenario``: obstacles,
+walls, arena, robot radius, ``v_max``, ``w_max``, ``dt``, given at ``reset``), its own pose and the
+goal (``info["robot_xy"]``, ``info["robot_heading"]``, ``info["goal_xy"]``: a localised robot),
+and the people only as its sensors see them (the observation: lidar scans, each visible
+pedestrian's window in the robot's frame, their gaits). ``info``'s ground truth about people
+(``people_xy``, ``emotion``, ``comfort_radius``) is for the metrics, never for planning.
 
 Only the baseline lives here yet: ``GoToGoal`` turns towards the goal and drives at full speed
 once roughly facing it, blind to people and obstacles (the sanity check: it must arrive in an
@@ -13,9 +20,9 @@ import numpy as np
 
 
 class Planner(Protocol):
-    def reset(self) -> None: ...
+    def reset(self, env) -> None: ...
 
-    def act(self, observation: dict) -> np.ndarray: ...
+    def act(self, observation: dict, info: dict) -> np.ndarray: ...
 
 
 class GoToGoal:
@@ -25,10 +32,10 @@ class GoToGoal:
     def __init__(self, v_max: float = 1.0, w_max: float = 1.0, gain: float = 2.0):
         self.v_max, self.w_max, self.gain = v_max, w_max, gain
 
-    def reset(self) -> None:
+    def reset(self, env=None) -> None:
         """Stateless."""
 
-    def act(self, observation: dict) -> np.ndarray:
+    def act(self, observation: dict, info: dict | None = None) -> np.ndarray:
         gx, gy = np.asarray(observation["goal"], dtype=float)
         bearing = np.arctan2(gy, gx)
         v = self.v_max * max(0.0, np.cos(bearing))
@@ -39,11 +46,11 @@ class GoToGoal:
 def run_episode(env, planner: Planner, seed: int | None = None):
     """Roll one episode out; returns the world's ``episode()`` record (for ``metrics``) and the
     summed reward."""
-    obs, _ = env.reset(seed=seed)
-    planner.reset()
+    obs, info = env.reset(seed=seed)
+    planner.reset(env)
     total, done = 0.0, False
     while not done:
-        obs, reward, terminated, truncated, _ = env.step(planner.act(obs))
+        obs, reward, terminated, truncated, info = env.step(planner.act(obs, info))
         total += reward
         done = terminated or truncated
     return env.unwrapped.episode(), total
