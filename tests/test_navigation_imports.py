@@ -11,8 +11,11 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "ewarenet" / "navigation"
 NAV_FORBIDDEN = (*FORBIDDEN, "ewarenet.synthetic")
 # what a navigation module may import: the standard library, numpy, gymnasium, PyYAML (the
-# scenario files), the consumer contract and itself; torch / onnxruntime only inside the contract's loader
-ALLOWED = ("numpy", "gymnasium", "yaml", "ewarenet.contract", "ewarenet.navigation")
+# scenario and planner files), ompl (RRT / PRM), matplotlib and imageio (the benchmark's pictures),
+# Hydra and OmegaConf (the benchmark's entry point only), the consumer contract and itself;
+# torch / onnxruntime only inside the contract's loader
+ALLOWED = ("numpy", "gymnasium", "yaml", "ompl", "matplotlib", "imageio", "hydra", "omegaconf",
+           "ewarenet.contract", "ewarenet.navigation")
 
 USE_NAVIGATION = r"""
 import json, pkgutil, importlib, sys

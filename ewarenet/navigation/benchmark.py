@@ -1,0 +1,198 @@
+"""The navigation table: every scenario x every method x N seeded episodes, one command.
+
+    python -m ewarenet.navigation.benchmark                       # full: conf/navigation/size/full.yaml
+    python -m ewarenet.navigation.benchmark size=quick            # the 2-core quick version
+    python -m ewarenet.navigation.benchmark artifact=outputs/<run>/export/intent.pt episodes=3 \
+        scenarios=[crossing] methods=[go_to_goal,intent]
+
+Hydra (``conf/navigation/benchmark.yaml``) is confined to this entry point; everything below it
+takes plain values. ``artifact`` defaults to the newest ``outputs/**/export/intent.pt`` (the
+quickstart's latest run); ``gait_library`` to the ``gait_library.npz`` next to it. Every method
+drives the same worlds: episode ``e`` of every (scenario, method) is ``reset(seed=seed + e)``, and
+the pedestrians get bodies for every method (so the worlds do not differ between methods that read
+gaits and methods that do not). The run directory (``outputs/navigation/<date>/<time>-<tag>/``)
+gets ``nav_table.md`` / ``nav_table.csv`` (mean ± std; best per column and scenario in bold),
+``episodes.csv`` (one line per episode), ``config.yaml``, and per scenario a picture of one
+episode's trajectories for every method with comfort spaces and predicted gaits
+(``<scenario>.png``), an animation (``<scenario>.gif``), and ``comfort_heatmap.png``.
+
+Jobs (one per scenario x method) run in ``workers`` processes; each loads the artifact itself with
+``threads`` torch threads (set before the loader imports torch).
+"""
+from __future__ import annotations
+
+import csv
+import logging
+import math
+import multiprocessing
+import os
+import secrets
+import time
+from pathlib import Path
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+NEGATIVE = (1, 2)        # sad, angry in the canonical order (comfort.EMOTIONS)
+
+
+def latest_artifact(root: Path = Path("outputs"), name: str = "intent.pt") -> Path:
+    """The newest ``<root>/**/export/<name>`` (by modification time)."""
+    found = sorted(root.glob(f"**/export/{name}"), key=lambda p: p.stat().st_mtime) if root.is_dir() else []
+    if not found:
+        raise FileNotFoundError(f"no {root}/**/export/{name}: run `python train.py` first (the README's "
+                                f"quickstart) or pass artifact=<run>/export/{name}")
+    return found[-1]
+
+
+# --- one job: a (scenario, method) over its seeds, in a worker ------------------------------------
+def run_job(job: dict) -> dict:
+    os.environ.setdefault("OMP_NUM_THREADS", str(job["threads"]))
+    from ewarenet.navigation import methods
+    from ewarenet.navigation.intent import IntentModel
+    from ewarenet.navigation.metrics import episode_metrics
+    from ewarenet.navigation.world import SocialNavEnv
+
+    spec = methods.load_method(job["method"], job.get("overrides"))
+    env = SocialNavEnv(job["scenario"], **job["world"])
+    model = None
+    if methods.needs_intent(spec):
+        model = IntentModel(job["artifact"], fps=job["body_fps"], window=job["window"])
+    planner = methods.build(spec, model, env.scenario)
+    rows, trace = [], None
+    for e, seed in enumerate(job["seeds"]):
+        t0 = time.perf_counter()
+        obs, info = env.reset(seed=seed)
+        planner.reset(env)
+        start_emotion = info["emotion"].copy()
+        steps = [] if e == 0 and job["record"] else None
+        done = False
+        while not done:
+            action = planner.act(obs, info)
+            if steps is not None:
+                steps.append(_snapshot(planner, obs, info))
+            obs, _, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+        ep = env.episode()
+        turned = int((~np.isin(start_emotion, NEGATIVE) & np.isin(info["emotion"], NEGATIVE)).sum())
+        rows.append({"scenario": job["scenario_label"], "method": job["method"], "seed": seed,
+                     **episode_metrics(ep), "emotion_turns": float(turned),
+                     "wall_s": time.perf_counter() - t0, "steps": float(len(ep.robot_xy) - 1),
+                     "note": spec["label"]})
+        if steps is not None:
+            steps.append(_snapshot(None, obs, info))
+            trace = {"episode": ep, "steps": steps, "emotion": info["emotion"].copy(), "seed": seed}
+    return {"rows": rows, "trace": trace, "scenario": job["scenario_label"], "method": job["method"]}
+
+
+def _snapshot(planner, obs: dict, info: dict) -> dict:
+    """What a picture needs of one step: the robot's pose, the people's true emotions, and the
+    planner's forecast (robot frame, if it keeps one) with the observed gaits."""
+    snap = {"robot_xy": info["robot_xy"], "heading": info["robot_heading"], "emotion": info["emotion"],
+            "comfort_radius": info["comfort_radius"]}
+    forecast = getattr(planner, "forecast", None)
+    if forecast is not None:
+        snap["forecast"] = forecast
+    return snap
+
+
+# --- the whole table ------------------------------------------------------------------------------
+def run(cfg: dict, out_dir: Path) -> dict:
+    """Run the benchmark ``cfg`` (plain values: the composed Hydra config as a dict) into ``out_dir``."""
+    from ewarenet.navigation import figures, table
+    from ewarenet.navigation.methods import load_method, needs_intent
+    from ewarenet.navigation.scenario import load_scenario
+
+    t0 = time.time()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    specs = {m: load_method(m, (cfg.get("overrides") or {}).get(m)) for m in cfg["methods"]}
+    wants_intent = any(needs_intent(s) for s in specs.values())
+    artifact = library = None
+    body_fps = window = None
+    if cfg.get("artifact") or wants_intent:
+        artifact = Path(cfg["artifact"]) if cfg.get("artifact") else latest_artifact(Path(cfg["outputs"]))
+        library = Path(cfg["gait_library"]) if cfg.get("gait_library") else artifact.parent / "gait_library.npz"
+        if not artifact.is_file():
+            raise FileNotFoundError(f"artifact={artifact}: no such file")
+        if not library.is_file():
+            raise FileNotFoundError(f"gait_library={library}: no such file (the export writes gait_library.npz "
+                                    "next to intent.pt; for older runs: python scripts/gait_library.py --out <it>)")
+        os.environ.setdefault("OMP_NUM_THREADS", str(cfg["threads"]))
+        from ewarenet.navigation.intent import IntentModel     # checks the artifact against the world at load
+        probe = IntentModel(artifact, fps=cfg["body_fps"], window=cfg.get("window"))
+        body_fps, window = probe.fps, probe.window
+        log.info("artifact %s (T_obs %d at %g fps; gait window %d frames at %g fps), gait library %s",
+                 artifact, probe.T_obs, probe.model_fps, window, body_fps, library)
+    world = {"body": {"library": str(library), "fps": body_fps, "window": window}} if library else {}
+    seeds = [int(cfg["seed"]) + e for e in range(int(cfg["episodes"]))]
+    jobs = []
+    for sc in cfg["scenarios"]:
+        load_scenario(sc, **world)                              # a bad scenario fails before any work
+        for m in cfg["methods"]:
+            jobs.append({"scenario": sc, "scenario_label": Path(sc).stem, "method": m, "seeds": seeds,
+                         "world": world, "artifact": str(artifact) if artifact else None, "body_fps": body_fps,
+                         "window": window, "threads": int(cfg["threads"]), "record": bool(cfg["pictures"]),
+                         "overrides": (cfg.get("overrides") or {}).get(m)})
+    log.info("%d scenarios x %d methods x %d episodes in %d worker(s)", len(cfg["scenarios"]), len(specs),
+             len(seeds), cfg["workers"])
+    results = _map(run_job, jobs, int(cfg["workers"]))
+    rows = [r for res in results for r in res["rows"]]
+    _write_episodes(out_dir / "episodes.csv", rows)
+    summary = table.summary_rows(rows)
+    table.write_csv(out_dir / "nav_table.csv", summary)
+    wall = time.time() - t0
+    preamble = (f"Artifact: `{artifact}`. Episodes per (scenario, method): {len(seeds)}, seeds {seeds[0]}-{seeds[-1]} "
+                f"(episode e of every method is the same world). Wall time {wall / 60:.1f} min with "
+                f"{cfg['workers']} worker(s). Rates in % of episodes; time to goal over successful episodes only; "
+                "Delta_ps avg over episodes with encounters (see ewarenet/navigation/metrics.py).")
+    (out_dir / "nav_table.md").write_text(table.markdown(summary, "Navigation table", preamble))
+    if cfg["pictures"]:
+        for sc in dict.fromkeys(j["scenario"] for j in jobs):
+            traces = {res["method"]: res["trace"] for res in results if res["scenario"] == Path(sc).stem and res["trace"]}
+            scenario = load_scenario(sc, **world)
+            figures.trajectories(out_dir / f"{scenario.name}.png", scenario, traces)
+            if cfg["animate"]:
+                method = cfg["animate_method"] if cfg["animate_method"] in traces else next(iter(traces))
+                figures.animate(out_dir / f"{scenario.name}.gif", scenario, traces[method], method)
+        figures.comfort_heatmap(out_dir / "comfort_heatmap.png")
+    log.info("wrote %s (%.1f min)", out_dir / "nav_table.md", (time.time() - t0) / 60)
+    return {"rows": rows, "summary": summary, "out_dir": out_dir, "wall_s": time.time() - t0}
+
+
+def _map(fn, jobs: list[dict], workers: int) -> list[dict]:
+    if workers <= 1 or len(jobs) <= 1:
+        return [fn(j) for j in jobs]
+    # forkserver/spawn: a fresh interpreter per worker, so torch's thread count is set before it loads
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(min(workers, len(jobs))) as pool:
+        return pool.map(fn, jobs, chunksize=1)
+
+
+def _write_episodes(path: Path, rows: list[dict]) -> None:
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) and math.isfinite(v) else v) for k, v in r.items()})
+
+
+def main() -> None:
+    """The Hydra entry point; Hydra is imported here only, so ``run`` works from plain Python."""
+    import hydra
+    from omegaconf import OmegaConf
+
+    if not OmegaConf.has_resolver("nav_tag"):
+        OmegaConf.register_new_resolver("nav_tag", lambda: secrets.token_hex(3), use_cache=True)
+
+    @hydra.main(version_base="1.3", config_path="../../conf/navigation", config_name="benchmark")
+    def _main(cfg) -> None:
+        out_dir = Path(hydra.core.hydra_config.HydraConfig.get().runtime.output_dir)
+        (out_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+        run(OmegaConf.to_container(cfg, resolve=True), out_dir)
+
+    _main()
+
+
+if __name__ == "__main__":
+    main()

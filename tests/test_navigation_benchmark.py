@@ -1,0 +1,82 @@
+"""The navigation table: the markdown/csv writers on hand-made rows, the method files, and one
+small end-to-end run of the benchmark (no artifact: the methods that do not read intent.pt)."""
+import csv
+
+import numpy as np
+import pytest
+
+pytest.importorskip("gymnasium")
+
+from ewarenet.navigation import methods, table  # noqa: E402
+from ewarenet.navigation.benchmark import latest_artifact, run  # noqa: E402
+
+
+def _row(scenario, method, seed, success, length, dev):
+    return {"scenario": scenario, "method": method, "seed": seed, "success": success, "path_length": length,
+            "time_to_goal": length if success else float("nan"), "personal_space_deviation": dev}
+
+
+def test_summary_means_stds_and_best_in_bold():
+    rows = [_row("a", "m1", 0, 1.0, 10.0, 0.2), _row("a", "m1", 1, 0.0, 12.0, 0.4),
+            _row("a", "m2", 0, 1.0, 11.0, 0.1), _row("a", "m2", 1, 1.0, 11.0, 0.1)]
+    summary = table.summary_rows(rows)
+    m1 = summary[0]["stats"]
+    assert summary[0]["seeds"] == [0, 1] and summary[0]["episodes"] == 2
+    assert m1["success"]["mean"] == 0.5 and m1["path_length"]["std"] == pytest.approx(1.0)
+    assert m1["time_to_goal"]["n"] == 1 and m1["time_to_goal"]["mean"] == 10.0     # NaN (failure) left out
+    md = table.markdown(summary, "t")
+    line = {ln.split("|")[1].strip(): ln for ln in md.splitlines() if ln.startswith("| m")}
+    assert "**100 ± 0**" in line["m2"] and "**" not in line["m1"].split("|")[2]      # success: higher is better
+    assert "**0.100 ± 0.000**" in line["m2"]                                        # deviation: lower is better
+    assert "seeds 0-1" in md
+
+
+def test_csv_holds_every_metric(tmp_path):
+    summary = table.summary_rows([_row("a", "m", 0, 1.0, 3.0, 0.5), _row("a", "m", 2, 0.0, 5.0, 0.5)])
+    with open(table.write_csv(tmp_path / "t.csv", summary)) as fh:
+        (line,) = list(csv.DictReader(fh))
+    assert line["seeds"] == "0 2" and float(line["path_length_mean"]) == 4.0 and line["time_to_goal_n"] == "1"
+
+
+def test_seed_ranges():
+    assert table._ranges([0, 1, 2, 5, 7, 8]) == "0-2, 5, 7-8"
+
+
+def test_every_method_file_loads_and_bad_ones_are_named(tmp_path):
+    for name in methods.method_names():
+        spec = methods.load_method(name)
+        assert spec["kind"] in methods.KINDS
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("kind: go_to_goal\nparamz: {}\n")
+    with pytest.raises(ValueError, match="bad.yaml.*paramz"):
+        methods.load_method(str(bad))
+    bad.write_text("kind: teleport\n")
+    with pytest.raises(ValueError, match="kind must be one of"):
+        methods.load_method(str(bad))
+    with pytest.raises(FileNotFoundError, match="no planner config"):
+        methods.load_method("no_such_method")
+
+
+def test_no_artifact_is_named(tmp_path):
+    with pytest.raises(FileNotFoundError, match="python train.py"):
+        latest_artifact(tmp_path)
+
+
+def test_a_small_table_with_pictures(tmp_path):
+    cfg = {"scenarios": ["empty", "crossing"], "methods": ["go_to_goal"], "episodes": 2, "seed": 3,
+           "workers": 1, "threads": 1, "pictures": True, "animate": True, "animate_method": "go_to_goal",
+           "artifact": None, "gait_library": None, "outputs": str(tmp_path / "none"), "body_fps": 30,
+           "window": None, "overrides": {}}
+    out = run(cfg, tmp_path / "run")
+    rows = out["rows"]
+    assert [(r["scenario"], r["seed"]) for r in rows] == [("empty", 3), ("empty", 4), ("crossing", 3), ("crossing", 4)]
+    assert all(r["success"] == 1.0 for r in rows if r["scenario"] == "empty")
+    md = (tmp_path / "run" / "nav_table.md").read_text()
+    assert "## empty" in md and "## crossing" in md and "| go_to_goal |" in md
+    for name in ("nav_table.csv", "episodes.csv", "empty.png", "crossing.png", "crossing.gif", "comfort_heatmap.png"):
+        assert (tmp_path / "run" / name).stat().st_size > 0, name
+    # the same seeds give the same worlds: a rerun reproduces every number
+    again = run(cfg, tmp_path / "again")["rows"]
+    keys = ("path_length", "min_distance_to_people", "success")
+    np.testing.assert_array_equal([[r[k] for k in keys] for r in again], [[r[k] for k in keys] for r in rows])
+    assert np.isfinite([r["path_length"] for r in rows]).all()
