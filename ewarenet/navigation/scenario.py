@@ -68,6 +68,16 @@ class Observation:
 
 
 @dataclass(frozen=True)
+class Body:
+    """Full-body pedestrians (``body.py``): ``library`` a ``.npz`` gait file (e.g. a run's
+    ``export/gait_library.npz``; a relative path is taken from the working directory), None = off
+    (no ``gaits`` in the observation); poses at ``fps``, the last ``window`` of them observed."""
+    library: str | None = None
+    fps: float = 30.0
+    window: int = 30
+
+
+@dataclass(frozen=True)
 class Reaction:
     """How pedestrians react to the robot entering their comfort space (the paper's r_e needs it).
     A happy or neutral pedestrian with the robot closer than its comfort radius turns negative with
@@ -100,6 +110,7 @@ class Scenario:
     crowd: CrowdSpec = CrowdSpec()
     lidar: Lidar = Lidar()
     observation: Observation = Observation()
+    body: Body = Body()
     reaction: Reaction = Reaction()
     reward: Reward = Reward()
 
@@ -183,8 +194,12 @@ def _value(cls, name: str, value, default, where: str, key: str):
         if not isinstance(value, str):
             raise ValueError(f"{where}: {key} must be a string, got {value!r:.60}")
         return value
-    if value is None and name == "heading":
+    if value is None and name in ("heading", "library"):
         return None
+    if name == "library":
+        if not isinstance(value, str) or not value:
+            raise ValueError(f"{where}: {key} must be a path to a .npz gait file or null, got {value!r:.60}")
+        return value
     return _number(value, key, where, int if isinstance(default, int) else float)
 
 
@@ -228,7 +243,8 @@ def check_scenario(s: Scenario, where: str) -> None:
                        ("robot.v_max", s.robot.v_max), ("robot.w_max", s.robot.w_max),
                        ("robot.goal_tolerance", s.robot.goal_tolerance), ("crowd.radius", s.crowd.radius),
                        ("lidar.beams", s.lidar.beams), ("lidar.range", s.lidar.range),
-                       ("observation.history", s.observation.history)):
+                       ("observation.history", s.observation.history), ("body.fps", s.body.fps),
+                       ("body.window", s.body.window)):
         if not value > 0:
             raise ValueError(f"{where}: {key} must be positive, got {value!r}")
     if s.crowd.n < 0 or (s.crowd.n and not s.crowd.flows):

@@ -17,9 +17,13 @@ Observation (a Dict):
 - ``pedestrians_visible`` (n,): 1 where the pedestrian's centre is within the lidar's range and
   field of view (a perfect tracker: slot k is always pedestrian k; occlusion is not modelled).
 
-The full-body gaits the issue asks for come next: a body model (a gait library re-rooted on each
-path, phase advanced by distance walked) maps the world-frame windows ``info["people_history"]``
-to ``(n, T, 16, 3)`` gaits at the artifact's fps; ``_observe`` is where they join the observation.
+- ``gaits`` (n, window, 16, 3), only with a gait library (scenario key ``body.library``; also
+  ``body.fps``, ``body.window``): each visible pedestrian's last ``window`` poses at ``body.fps``
+  (``body.py``: a walking cycle of the library carried along its path), oldest first, in the
+  robot's frame in gait axes (x ahead, y up, z = -left: ``intent.gait_to_plane`` gives the robot
+  frame's (x, y)); zeros where not visible. ``info["people_gaits"]`` holds all of them in the world
+  frame (x = X, y up, z = -Y). The body model draws from its own seeded stream, so a world with
+  bodies walks the same crowd as one without.
 
 Emotion reaction (``scenario.Reaction``, seeded by the episode): a happy or neutral pedestrian
 whose comfort radius the robot is inside may turn angry or sad, and then walks and keeps its
@@ -39,6 +43,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ewarenet.navigation import metrics
+from ewarenet.navigation.body import Bodies, load_library, to_robot_frame
 from ewarenet.navigation.comfort import COMFORT_CM, EMOTIONS
 from ewarenet.navigation.crowd import Crowd, sample_in
 from ewarenet.navigation.geometry import distance_to_segments, inside_polygons, length, to_frame
@@ -75,13 +80,23 @@ class SocialNavEnv(gymnasium.Env):
         c = s.crowd
         fastest = max(c.speed.values()) * (1 + c.speed_jitter) * c.social_force.max_speed_factor
         seen = s.lidar.range + h * s.dt * fastest
-        self.observation_space = spaces.Dict({
+        obs = {
             "scans": spaces.Box(0.0, s.lidar.range, (3, s.lidar.beams), np.float32),
             "goal": spaces.Box(-far, far, (2,), np.float32),
             "velocity": spaces.Box(self.action_space.low, self.action_space.high, dtype=np.float32),
             "pedestrians": spaces.Box(-seen, seen, (n, h, 2), np.float32),
             "pedestrians_visible": spaces.MultiBinary(n),
-        })
+        }
+        self.bodies = None
+        if s.body.library is not None:
+            b = s.body
+            library = load_library(b.library)
+            self.bodies = Bodies(library, b.fps, b.window)
+            # a visible body's window: within the lidar's range plus what the fastest walks in it,
+            # plus the farthest a joint gets from the root (heights included)
+            reach = s.lidar.range + (b.window - 1) / b.fps * fastest + library.reach + 0.1
+            obs["gaits"] = spaces.Box(-reach, reach, (n, b.window, 16, 3), np.float32)
+        self.observation_space = spaces.Dict(obs)
 
     # --- episode start -----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -100,6 +115,9 @@ class SocialNavEnv(gymnasium.Env):
         h = s.observation.history
         back = np.arange(h - 1, -1, -1)[:, None, None] * s.dt            # walked at its start velocity so far
         self.history = self.crowd.pos[None] - back * self.crowd.vel[None]  # (history, n, 2)
+        if self.bodies is not None:     # its own stream: the world's draws stay those of a world without bodies
+            self.bodies.reset(self.crowd.pos, self.crowd.vel, self.emotion,
+                              np.random.default_rng(self.np_random.bit_generator.seed_seq.spawn(1)[0]))
         self.scans = np.repeat(self._scan()[None], 3, axis=0)
         self.steps, self.outcome = 0, None
         self._record = {"robot": [self.pos.copy()], "people": [self.crowd.pos.copy()], "comfort": [self.comfort.copy()]}
@@ -155,6 +173,8 @@ class SocialNavEnv(gymnasium.Env):
         self.crowd.step(s.dt, *robot, self._segments)
         self._react()
         self.history = np.concatenate([self.history[1:], self.crowd.pos[None]])
+        if self.bodies is not None:
+            self.bodies.step(self.crowd.pos, s.dt, self.emotion)
         self.scans = np.concatenate([self.scans[1:], self._scan()[None]])
         self.steps += 1
         after = math.hypot(*(self.goal - self.pos))
@@ -209,20 +229,26 @@ class SocialNavEnv(gymnasium.Env):
         windows = np.zeros(self.observation_space["pedestrians"].shape, np.float32)
         seen = np.flatnonzero(visible)
         windows[seen] = to_frame(self.history[:, seen], self.pos, self.heading).transpose(1, 0, 2)
-        return {
+        obs = {
             "scans": self.scans.astype(np.float32),
             "goal": to_frame(self.goal, self.pos, self.heading).astype(np.float32),
             "velocity": self.velocity.astype(np.float32),
             "pedestrians": windows,
             "pedestrians_visible": visible.astype(np.int8),
         }
+        if self.bodies is not None:
+            gaits = np.zeros(self.observation_space["gaits"].shape, np.float32)
+            gaits[seen] = to_robot_frame(self.bodies.frames[seen], self.pos, self.heading)
+            obs["gaits"] = gaits
+        return obs
 
     def _info(self) -> dict:
         return {"outcome": self.outcome, "robot_xy": self.pos.copy(), "robot_heading": self.heading,
                 "goal_xy": self.goal.copy(), "distance_to_goal": math.hypot(*(self.goal - self.pos)),
                 "people_xy": self.crowd.pos.copy(), "people_velocity": self.crowd.vel.copy(),
                 "people_history": self.history.transpose(1, 0, 2).copy(), "emotion": self.emotion.copy(),
-                "comfort_radius": self.comfort.copy()}
+                "comfort_radius": self.comfort.copy(),
+                **({} if self.bodies is None else {"people_gaits": self.bodies.frames.copy()})}
 
     def episode(self) -> metrics.Episode:
         """The finished episode as the metrics read it."""
