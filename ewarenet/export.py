@@ -2,7 +2,9 @@
 
 An artifact is ``<name>.pt``: TorchScript with its manifest embedded as the extra file
 ``manifest.json``, so the file alone says what it expects and returns. The export folder's
-``manifest.json`` indexes every artifact in it: ``{"ecn.pt": {...}, "intent.pt": {...}}``.
+``manifest.json`` indexes every artifact in it: ``{"ecn.pt": {...}, "intent.pt": {...}}``. Beside the
+forecaster's artifacts, ``gait_library.npz`` (``ewarenet.gait_library``) gives the navigation world
+walkers to carry; a gait file, not an artifact, so the index does not list it.
 
 Each artifact is a checking wrapper (``EmotionArtifact``, ``IntentArtifact``, ``ForecasterArtifact``:
 shapes, NaN, precision, a non-finite result raise a readable error) around a pure-tensor core
@@ -419,7 +421,9 @@ def export_forecaster(forecaster: nn.Module, norm_mean: torch.Tensor, norm_std: 
                       fps: float, stats: dict, extra: dict | None = None, onnx: bool = True) -> dict[str, Path]:
     """A trained forecaster's artifacts: ``forecaster.pt`` and ``intent.pt``, the latter with the
     emotion network its gate reads inside (also copied beside them as ``ecn.pt``); with ``onnx`` and
-    the extra installed, their ``.onnx`` twins too."""
+    the extra installed, their ``.onnx`` twins too. For 3D gaits also ``gait_library.npz``
+    (``ewarenet.gait_library``: walkers for the navigation world's bodies, at ``fps``); it is not an
+    artifact, so ``manifest.json`` (the artifacts' index) does not list it."""
     from ewarenet.export_onnx import available, eager_emotion_net
 
     emotion_net = None
@@ -427,5 +431,10 @@ def export_forecaster(forecaster: nn.Module, norm_mean: torch.Tensor, norm_std: 
         emotion_net = copy_emotion_net(ecn_path, out_dir, int(norm_mean.shape[-1]))
         if onnx and available():     # intent.onnx can only be traced through the eager network behind ecn.pt
             emotion_net = eager_emotion_net(ecn_path) or emotion_net
-    return export_intent(forecaster, norm_mean, norm_std, out_dir, obs_frames=obs_frames, pred_frames=pred_frames,
-                         coords=coords, fps=fps, stats=stats, emotion_net=emotion_net, extra=extra, onnx=onnx)
+    paths = export_intent(forecaster, norm_mean, norm_std, out_dir, obs_frames=obs_frames, pred_frames=pred_frames,
+                          coords=coords, fps=fps, stats=stats, emotion_net=emotion_net, extra=extra, onnx=onnx)
+    if int(norm_mean.shape[-1]) == 3:       # bodies for the navigation world at the artifact's fps (3D only)
+        from ewarenet.gait_library import FILE_NAME, write_gait_library
+
+        paths["gait_library"] = write_gait_library(Path(out_dir) / FILE_NAME, fps, seed=int((extra or {}).get("seed", 0)))
+    return paths

@@ -16,8 +16,9 @@ the end of the span, and the newest pose is the one a prediction must start from
 fails at construction, naming ``T_obs`` (an artifact that does not fit the world is refused at
 load, not mid-episode).
 
-The body model that builds each pedestrian's observed gait window from a gait library is the
-next step; until then callers pass gait windows they built themselves.
+The world's body model (``body.py``, scenario key ``body``) builds each pedestrian's gait window
+from a gait library: ``IntentModel.for_world(path, env.unwrapped.scenario)`` takes its fps and
+window and checks the manifest against them (``check_fit``: artifact, C, skeleton, fps, T_obs).
 """
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ewarenet.contract import load, resample
+from ewarenet.contract import CANONICAL_JOINTS, load, require, resample
 from ewarenet.navigation.comfort import comfort_multiplier, heading_from_motion
 
 
@@ -67,19 +68,22 @@ class IntentModel:
     frames at ``fps`` (None: the shortest that covers ``T_obs``); ``predict(gaits)`` batches all
     pedestrians into one call."""
 
-    def __init__(self, path: str | Path, fps: float, window: int | None = None, providers: list[str] | None = None):
-        self.artifact = load(path, expect={"artifact": "intent", "C": 3}, providers=providers)
+    def __init__(self, path: str | Path, fps: float, window: int | None = None, providers: list[str] | None = None,
+                 joints: tuple = CANONICAL_JOINTS):
+        self.artifact = load(path, providers=providers)
+        self.window = check_fit(self.artifact.manifest, str(path), fps, window, joints)
         m = self.artifact.manifest
         self.T_obs, self.T_pred, self.model_fps = m["T_obs"], m["T_pred"], float(m["fps"])
         self.fps = float(fps)
-        # None: the shortest window at fps that spans T_obs frames at the artifact's rate
-        shortest = math.ceil((self.T_obs - 1) * self.fps / self.model_fps - 1e-9) + 1
-        self.window = shortest if window is None else int(window)
-        have = _frames_after_resampling(self.window, self.fps, self.model_fps)
-        if have < self.T_obs:
-            raise ValueError(f"{path}: the artifact needs T_obs = {self.T_obs} frames at {self.model_fps:g} fps "
-                             f"({self.T_obs / self.model_fps:.2f} s); the world's gait window of {self.window} frames "
-                             f"at {self.fps:g} fps gives {have}")
+
+    @classmethod
+    def for_world(cls, path: str | Path, scenario, providers: list[str] | None = None) -> "IntentModel":
+        """The artifact for a world's bodies (``scenario.body``: fps, window; the canonical joints)."""
+        b = scenario.body
+        if b.library is None:
+            raise ValueError(f"scenario {scenario.name}: body.library is null, so the world has no gaits to feed "
+                             f"{path}; set body.library to a .npz gait file (e.g. a run's export/gait_library.npz)")
+        return cls(path, b.fps, b.window, providers)
 
     def predict(self, gaits, mask=None) -> IntentPrediction:
         """``gaits`` (N, window, 16, 3) at ``fps`` (``mask`` (N, window, 16), True where observed)."""
@@ -92,6 +96,38 @@ class IntentModel:
         out = self.artifact.predict(g[:, -self.T_obs:], mask=mask[:, -self.T_obs:])
         return IntentPrediction(out["emotion_probs"], out["view_group_probs"], out["future"],
                                 gait_to_plane(out["future"][:, :, 0]), 1.0 / self.model_fps)
+
+
+def check_fit(manifest: dict, where: str, fps: float, window: int | None, joints: tuple = CANONICAL_JOINTS,
+              channels: int = 3) -> int:
+    """Whether an intent artifact's (validated) ``manifest`` fits a world whose bodies give gait windows of
+    ``window`` frames (None: the shortest that covers ``T_obs``) at ``fps`` on ``joints`` with ``channels``
+    coordinates; returns the window. Fails with a ValueError naming the manifest field: ``artifact``,
+    ``C``, ``skeleton`` (names and order), ``fps`` (the window at ``fps``, resampled to it, must still
+    hold ``T_obs`` frames; any rate resampling covers is fine) or ``T_obs``."""
+    require(manifest, where, artifact="intent", C=channels)
+    have_joints = tuple(manifest["skeleton"]["joints"])
+    if have_joints != tuple(joints):
+        diff = next((i for i, (a, b) in enumerate(zip(have_joints, joints)) if a != b), min(len(have_joints), len(joints)))
+        raise ValueError(f"{where}: manifest field skeleton.joints does not match the world's bodies: "
+                         f"{len(have_joints)} joints vs the world's {len(joints)}, first difference at index {diff} "
+                         f"({have_joints[diff] if diff < len(have_joints) else None!r} vs "
+                         f"{joints[diff] if diff < len(joints) else None!r})")
+    T_obs, model_fps = manifest["T_obs"], manifest["fps"]
+    if not isinstance(model_fps, (int, float)) or isinstance(model_fps, bool) or not model_fps > 0:
+        raise ValueError(f"{where}: manifest field fps must be a positive frame rate to resample the world's "
+                         f"{float(fps):g} fps gaits to, got {model_fps!r}")
+    model_fps, fps = float(model_fps), float(fps)
+    # None: the shortest window at fps that spans T_obs frames at the artifact's rate
+    shortest = math.ceil((T_obs - 1) * fps / model_fps - 1e-9) + 1
+    window = shortest if window is None else int(window)
+    have = _frames_after_resampling(window, fps, model_fps)
+    if have < T_obs:
+        raise ValueError(f"{where}: the artifact needs T_obs = {T_obs} frames at {model_fps:g} fps "
+                         f"({T_obs / model_fps:.2f} s); the world's gait window of {window} frames "
+                         f"at {fps:g} fps gives {have} (manifest fields T_obs and fps; the world's body.window "
+                         f"must be at least {shortest} at {fps:g} fps)")
+    return window
 
 
 def constant_velocity(history, dt: float, steps: int, step_dt: float | None = None) -> np.ndarray:
