@@ -62,6 +62,7 @@ def test_intent_pipeline_roundtrip(train_cfg, tmp_path):
 
     onnx = ["ecn.onnx", "forecaster.onnx", "intent.onnx"] if available() and cfg.export_onnx else []
     assert sorted(index) == sorted(["ecn.pt", "forecaster.pt", "intent.pt"] + onnx)
+    assert (export / "gait_library.npz").is_file()          # the navigation world's walkers (not an artifact)
     run_id = json.loads((run / "run.json").read_text())["run_id"]      # as README promises: every manifest
     assert index["intent.pt"]["run_id"] == index["forecaster.pt"]["run_id"] == run_id
     assert index["ecn.pt"]["run_id"] == json.loads((run / "ecn" / "run.json").read_text())["run_id"]   # stage 1's

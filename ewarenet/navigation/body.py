@@ -227,8 +227,16 @@ class Bodies:
         back = (np.arange(self.window) - (self.window - 1)) / self.fps          # (window,) seconds, <= 0
         xy = pos[:, None] + back[None, :, None] * vel[:, None]
         phase = self.phase[:, None] + back[None] * speed[:, None] / self.stride[:, None]
-        self.frames = self._pose(phase, np.repeat(self.facing[:, None], self.window, 1), xy)
+        first = self._pose(phase, np.repeat(self.facing[:, None], self.window, 1), xy)
+        # a ring of window slots stored twice over (slot k at k and k + window): the last window
+        # frames are always one contiguous slice, and a step writes only its new frames
+        self._ring, self._head = np.concatenate([first, first], axis=1), 0
         self.time, self.next_frame, self.xy = 0.0, 1, pos.copy()
+
+    @property
+    def frames(self) -> np.ndarray:
+        """The last ``window`` poses (n, window, 16, 3), oldest first (a view: copy to keep)."""
+        return self._ring[:, self._head:self._head + self.window]
 
     @property
     def stride(self) -> np.ndarray:
@@ -253,9 +261,9 @@ class Bodies:
             phase = self.phase[:, None] + w[None] * (dist / self.stride)[:, None]
             new = self._pose(phase, np.repeat(self.facing[:, None], len(stamps), 1), xy)
             F = min(len(stamps), self.window)
-            if F < self.window:
-                self.frames[:, :-F] = self.frames[:, F:]
-            self.frames[:, -F:] = new[:, -F:]
+            slots = (self._head + np.arange(F)) % self.window                    # the oldest F make room
+            self._ring[:, slots] = self._ring[:, slots + self.window] = new[:, -F:]
+            self._head = (self._head + F) % self.window
             self.next_frame += len(stamps)
         self.phase = (self.phase + dist / self.stride) % 1.0
         self.time, self.xy = end, pos.copy()
@@ -268,11 +276,12 @@ class Bodies:
         k = self.cycle[:, None]
         a, b = self.library.cycles[k, i0], self.library.cycles[k, (i0 + 1) % PHASES]
         local = a + w * (b - a)
-        lx, lz = local[..., 0], local[..., 2]                                      # ground (lx, -lz)
         c, s = np.cos(facing)[..., None].astype(np.float32), np.sin(facing)[..., None].astype(np.float32)
-        X = c * lx + s * lz + xy[..., 0, None]
-        Y = s * lx - c * lz + xy[..., 1, None]
-        return np.stack([X, local[..., 1], -Y], axis=-1).astype(np.float32)
+        out = np.empty_like(local)                 # ground (lx, -lz) turned by facing, then x = X, z = -Y
+        out[..., 0] = c * local[..., 0] + s * local[..., 2] + xy[..., 0, None]
+        out[..., 1] = local[..., 1]
+        out[..., 2] = c * local[..., 2] - s * local[..., 0] - xy[..., 1, None]
+        return out
 
 
 def to_robot_frame(frames: np.ndarray, origin, heading: float) -> np.ndarray:
@@ -281,4 +290,8 @@ def to_robot_frame(frames: np.ndarray, origin, heading: float) -> np.ndarray:
     c, s = np.float32(np.cos(heading)), np.float32(np.sin(heading))
     dx = frames[..., 0] - np.float32(origin[0])
     dy = -frames[..., 2] - np.float32(origin[1])
-    return np.stack([c * dx + s * dy, frames[..., 1], s * dx - c * dy], axis=-1)
+    out = np.empty(frames.shape, np.float32)
+    out[..., 0] = c * dx + s * dy
+    out[..., 1] = frames[..., 1]
+    out[..., 2] = s * dx - c * dy
+    return out
