@@ -9,6 +9,8 @@ datamodules, export, embedding, synthetic). ``tests/test_navigation_imports.py``
 - ``metrics``: navigation metrics over recorded episodes (Francis et al. 2023; the paper's three);
 - ``world``: the gymnasium.Env ``ewarenet/SocialNav-v0`` (``scenario``, ``crowd``, ``lidar``,
   ``geometry`` beneath it); scenarios are ``conf/navigation/scenario/*.yaml``;
+- ``body``: full-body pedestrians, a gait library's walking cycles carried along the crowd's paths
+  (the world's ``gaits`` observation, scenario key ``body``);
 - ``intent``: ``intent.pt`` / ``.onnx`` in the loop, batched; the constant-velocity predictor;
 - ``planners``: the planner interface (``reset``, ``act``) and the go-to-goal baseline.
 """

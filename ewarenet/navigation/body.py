@@ -172,8 +172,10 @@ class GaitLibrary:
 
     @property
     def reach(self) -> float:
-        """The farthest any joint gets from the root's path point, any axis (metres)."""
-        return float(np.abs(self.cycles).max())
+        """The farthest any joint gets from the root's path point along any axis, however the cycle is
+        turned (metres): the larger of its horizontal distance and its height."""
+        c = self.cycles
+        return float(max(np.hypot(c[..., 0], c[..., 2]).max(), np.abs(c[..., 1]).max()))
 
     def pick(self, emotion: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """A cycle per pedestrian: one of its emotion where the library has some, else any."""
