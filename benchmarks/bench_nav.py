@@ -2,15 +2,16 @@
 in the loop (one batched call for all visible pedestrians at every control step).
 
     python benchmarks/bench_nav.py [--steps 2000] [--scenario dense] [--artifact path/to/intent.pt]
-                                   [--threads 1] [--quick]
+                                   [--library path/to/gait_library.npz] [--threads 1] [--quick]
 
 Each step is the world's whole ``step`` (robot, social-force crowd, 512-beam lidar, observation)
 under a fixed action. Prints steps per second of wall time and of this process's CPU time (on a
-shared machine the CPU figure is the steadier one; both are indicative only). With ``--artifact``
-the pedestrians' gait windows are their simulated 2D paths carried by one fixed standing pose:
-a stand-in load until the body model exists (an artifact's latency does not depend on what the
-gait looks like); ``--threads`` caps torch's (and ONNX Runtime's OpenMP) threads, set before
-the loader imports torch: on a busy machine the default thread count slows TorchScript tenfold.
+shared machine the CPU figure is the steadier one; both are indicative only). Rows: the world
+without bodies, with bodies (``--library``, default the ``gait_library.npz`` next to
+``--artifact``: every pedestrian's full-body gait window in the observation), and with bodies and
+``intent.pt`` called once per step for all visible pedestrians on the observation's gaits;
+``--threads`` caps torch's (and ONNX Runtime's OpenMP) threads, set before the loader imports
+torch: on a busy machine the default thread count slows TorchScript tenfold.
 Printed, never asserted. ``--quick``: a few steps (for the test that keeps every
 benchmark running; its numbers mean nothing).
 """
@@ -27,11 +28,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from ewarenet.navigation.intent import IntentModel, plane_to_gait  # noqa: E402
+from ewarenet.navigation.intent import IntentModel  # noqa: E402
 from ewarenet.navigation.world import SocialNavEnv  # noqa: E402
-
-STANDING = np.random.default_rng(0).normal(0.0, 0.15, (16, 3)) + [0.0, 1.0, 0.0]   # stand-in pose
-
 
 def timed(fn, steps: int, warmup: int = 3) -> tuple[float, float]:
     """(steps per wall second, steps per CPU second) of ``fn`` called ``steps`` times, after
@@ -54,8 +52,7 @@ def stepper(env: SocialNavEnv, seed: int, intent: IntentModel | None = None):
         if intent is not None:
             seen = obs["pedestrians_visible"].astype(bool)
             if seen.any():
-                windows = plane_to_gait(info["people_history"][seen])[:, :, None] + STANDING
-                intent.predict(windows)
+                intent.predict(obs["gaits"][seen])
         if terminated or truncated:
             env.reset()
     return step
@@ -66,6 +63,8 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--scenario", default="dense")
     ap.add_argument("--artifact", default=None, help="intent.pt (or .onnx) to run in the loop as well")
+    ap.add_argument("--library", default=None, help="gait library .npz (default: gait_library.npz next to --artifact)")
+    ap.add_argument("--fps", type=float, default=30.0, help="the bodies' frame rate")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=1, help="OMP_NUM_THREADS for the artifact's runtime")
     ap.add_argument("--quick", action="store_true", help="a few steps (a smoke run; numbers mean nothing)")
@@ -75,21 +74,28 @@ def main() -> None:
     print(f"bench_nav: scenario {args.scenario!r}, {steps} steps, seed {args.seed}; "
           f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, {args.threads} runtime thread(s), "
           f"python {platform.python_version()}, numpy {np.__version__}")
-    print(f"{'pedestrians':<14}{'steps/s (wall)':>16}{'steps/s (CPU)':>16}")
+    print(f"{'world':<40}{'steps/s (wall)':>16}{'steps/s (CPU)':>16}")
     for n in (10, 50):
         env = SocialNavEnv(args.scenario, crowd={"n": n})
         wall, cpu = timed(stepper(env, args.seed), steps)
-        print(f"{'n = ' + str(n):<14}{wall:>16,.0f}{cpu:>16,.0f}")
-    if args.artifact is None:
-        print("intent.pt in the loop: pass --artifact <run>/export/intent.pt")
+        print(f"{f'n = {n}, no bodies':<40}{wall:>16,.0f}{cpu:>16,.0f}")
+    library = args.library or (args.artifact and str(Path(args.artifact).parent / "gait_library.npz"))
+    if not library:
+        print("bodies and intent.pt in the loop: pass --artifact <run>/export/intent.pt (and --library)")
+        return
+    intent = IntentModel(args.artifact, fps=args.fps) if args.artifact else None   # the window covering T_obs
+    body = {"library": library, "fps": args.fps, "window": intent.window if intent else 30}
+    for n in (10, 50):
+        env = SocialNavEnv(args.scenario, crowd={"n": n}, body=body)
+        wall, cpu = timed(stepper(env, args.seed), steps)
+        print(f"{f'n = {n}, bodies':<40}{wall:>16,.0f}{cpu:>16,.0f}")
+    if intent is None:
         return
     for n in (10, 50):
-        dt = SocialNavEnv(args.scenario).scenario.dt
-        intent = IntentModel(args.artifact, fps=1 / dt)                 # the window that covers T_obs
-        env = SocialNavEnv(args.scenario, crowd={"n": n}, observation={"history": intent.window})
+        env = SocialNavEnv(args.scenario, crowd={"n": n}, body=body)
         wall, cpu = timed(stepper(env, args.seed, intent), max(2, steps // 10))
-        print(f"with {args.artifact}: n = {n}: {wall:,.1f} steps/s (wall), {cpu:,.1f} steps/s (CPU); "
-              f"real time is {1 / env.scenario.dt:g} steps/s")
+        print(f"{f'n = {n}, bodies + intent.pt':<40}{wall:>16,.1f}{cpu:>16,.1f}")
+    print(f"real time is {1 / env.scenario.dt:g} steps/s")
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ MEASURED = {
                              rf"second call {NUM} ms \(\d+ records from the cache\)"],
     "bench_readers_posetrack.py": [rf"workers=1: [\d.]+ s per read, {NUM} annotated",
                                    rf"second call \(from cache\) {NUM} s"],
-    "bench_nav.py": [rf"n = 10\s+{NUM}\s+[\d,]+", rf"n = 50\s+[\d,]+\s+{NUM}"],
+    "bench_nav.py": [rf"n = 10, no bodies\s+{NUM}\s+[\d,]+", rf"n = 50, no bodies\s+[\d,]+\s+{NUM}"],
 }
 
 
