@@ -8,7 +8,9 @@ and the average personal-space deviation, which the paper names but does not def
 
 An ``Episode`` holds the robot's and the pedestrians' positions at every recorded state
 ``k = 0..K`` (``K`` control steps of ``dt`` seconds), each pedestrian's true comfort radius and
-the outcome the world reported. Distances to people are between centres (proxemics measures
+the outcome the world reported. A pedestrian absent at a state (a replayed crowd's empty slot)
+has NaN position there and is ignored by every metric at that state (NaN distances compare
+false and are left out of minima). Distances to people are between centres (proxemics measures
 between people, not between body surfaces); a collision is the world's verdict (discs touching),
 not recomputed here.
 
@@ -27,7 +29,7 @@ OUTCOMES = ("success", "collision_person", "collision_obstacle", "timeout")
 
 @dataclass
 class Episode:
-    """``robot_xy`` (K+1, 2); ``people_xy`` (K+1, P, 2); ``comfort`` (P,) or (K+1, P) metres;
+    """``robot_xy`` (K+1, 2); ``people_xy`` (K+1, P, 2) (NaN where absent); ``comfort`` (P,) or (K+1, P) metres;
     ``goal`` (2,); ``outcome`` one of ``OUTCOMES``; ``dt`` seconds per step."""
     robot_xy: np.ndarray
     people_xy: np.ndarray
@@ -51,7 +53,7 @@ class Episode:
 
     @property
     def distances(self) -> np.ndarray:
-        """(K+1, P) robot-to-pedestrian centre distances."""
+        """(K+1, P) robot-to-pedestrian centre distances (NaN where the pedestrian is absent)."""
         return np.linalg.norm(self.people_xy - self.robot_xy[:, None], axis=-1)
 
 
@@ -74,8 +76,10 @@ def spl(success: bool, length: float, shortest: float) -> float:
 
 
 def min_distance_to_people(ep: Episode) -> float:
-    """Minimum distance to people: ``min_{k,i} ||p_k - h_{k,i}||`` (centres); NaN with no people."""
+    """Minimum distance to people: ``min_{k,i} ||p_k - h_{k,i}||`` (centres) over the people
+    present; NaN with no one present."""
     d = ep.distances
+    d = d[np.isfinite(d)]
     return float(d.min()) if d.size else float("nan")
 
 

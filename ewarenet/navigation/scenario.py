@@ -51,6 +51,23 @@ SPEEDS = {"happy": 1.35, "sad": 0.9, "angry": 1.45, "neutral": 1.2}
 
 
 @dataclass(frozen=True)
+class ReplaySpec:
+    """A replayed crowd (``replay.py``): real tracks from ``file`` (found as ``replay.find_crowd_file``
+    says: absolute, else under ``$EWARENET_CROWDS``, ``<repo>/data/crowds`` or
+    ``<repo>/../shared/data/crowds``), from data time ``start_time`` seconds (a row's time is
+    ``frame / frame_step / annotation_hz``), played ``speedup`` times as fast, only the
+    pedestrians inside ``window`` (x0, y0, x1, y1, metres; None: all), in at most ``max_slots``
+    observation slots."""
+    file: str = ""
+    start_time: float = 0.0
+    window: tuple | None = None
+    speedup: float = 1.0
+    max_slots: int = 64
+    frame_step: float | None = None      # video frames between annotations; None: the file's smallest step
+    annotation_hz: float = 2.5           # annotations per second (ETH / UCY: 2.5)
+
+
+@dataclass(frozen=True)
 class CrowdSpec:
     n: int = 0
     radius: float = 0.25
@@ -60,6 +77,7 @@ class CrowdSpec:
     speed_jitter: float = 0.1            # preferred speed x U(1 - j, 1 + j)
     reacts_to_robot: bool = True
     social_force: SocialForce = SocialForce()
+    replay: ReplaySpec | None = None     # real tracks instead of n / flows (they never react to the robot)
 
 
 @dataclass(frozen=True)
@@ -96,6 +114,7 @@ class Scenario:
     max_steps: int = 300
     arena: tuple = (-10.0, -10.0, 10.0, 10.0)   # x0, y0, x1, y1: where starts and goals may lie
     obstacles: tuple = ()                # polygons, each a list of [x, y] vertices
+    obstacle_jitter: float = 0.0         # each polygon shifted by U(-j, j) m in x and y at every reset
     robot: Robot = Robot()
     crowd: CrowdSpec = CrowdSpec()
     lidar: Lidar = Lidar()
@@ -109,7 +128,8 @@ class Scenario:
 
 
 # --- reading ---------------------------------------------------------------------------------------
-VECTORS = {"start": 2, "goal": 2, "arena": 4}         # field name -> length (Flow's start/goal: 4)
+VECTORS = {"start": 2, "goal": 2, "arena": 4, "window": 4}   # field name -> length (Flow's start/goal: 4)
+NULLABLE = ("heading", "window", "frame_step")                # fields that may be null
 
 
 def _number(value, key: str, where: str, kind=float):
@@ -163,6 +183,10 @@ def _build(cls, data, where: str, prefix: str = ""):
 def _value(cls, name: str, value, default, where: str, key: str):
     if dataclasses.is_dataclass(default):
         return _build(type(default), value, where, key + ".")
+    if name == "replay":
+        return None if value is None else _build(ReplaySpec, value, where, key + ".")
+    if value is None and name in NULLABLE:
+        return None
     if name == "flows":
         if not isinstance(value, (list, tuple)):
             raise ValueError(f"{where}: {key} must be a list of flows")
@@ -183,8 +207,6 @@ def _value(cls, name: str, value, default, where: str, key: str):
         if not isinstance(value, str):
             raise ValueError(f"{where}: {key} must be a string, got {value!r:.60}")
         return value
-    if value is None and name == "heading":
-        return None
     return _number(value, key, where, int if isinstance(default, int) else float)
 
 
@@ -231,6 +253,10 @@ def check_scenario(s: Scenario, where: str) -> None:
                        ("observation.history", s.observation.history)):
         if not value > 0:
             raise ValueError(f"{where}: {key} must be positive, got {value!r}")
+    if s.obstacle_jitter < 0:
+        raise ValueError(f"{where}: obstacle_jitter must be >= 0, got {s.obstacle_jitter!r}")
+    if s.crowd.replay is not None:
+        _check_replay(s.crowd, where)
     if s.crowd.n < 0 or (s.crowd.n and not s.crowd.flows):
         raise ValueError(f"{where}: crowd.n = {s.crowd.n} needs crowd.flows to walk (and n >= 0)")
     if s.reaction.rate < 0 or not 0 <= s.reaction.angry_share <= 1:
@@ -256,3 +282,17 @@ def _check_free(s: Scenario, point, clearance: float, key: str, where: str) -> N
                  or distance_to_segments([point], polygon_segments([p]))[0] < clearance]
         raise ValueError(f"{where}: {key} {list(point)} lies inside obstacles[{which[0]}]"
                          f"{' (or within the robot radius of it)' if clearance else ''}")
+
+
+def _check_replay(c: CrowdSpec, where: str) -> None:
+    r = c.replay
+    if c.n or c.flows:
+        raise ValueError(f"{where}: crowd.replay replaces crowd.n and crowd.flows; leave them out")
+    if not r.file:
+        raise ValueError(f"{where}: crowd.replay.file must name a crowd file")
+    for key in ("speedup", "max_slots", "annotation_hz") + (("frame_step",) if r.frame_step is not None else ()):
+        if not getattr(r, key) > 0:
+            raise ValueError(f"{where}: crowd.replay.{key} must be positive, got {getattr(r, key)!r}")
+    if r.window is not None and not (r.window[0] < r.window[2] and r.window[1] < r.window[3]):
+        raise ValueError(f"{where}: crowd.replay.window must be [x0, y0, x1, y1] with x0 < x1 and y0 < y1, "
+                         f"got {list(r.window)}")

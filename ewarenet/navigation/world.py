@@ -17,6 +17,15 @@ Observation (a Dict):
 - ``pedestrians_visible`` (n,): 1 where the pedestrian's centre is within the lidar's range and
   field of view (a perfect tracker: slot k is always pedestrian k; occlusion is not modelled).
 
+Replayed crowds (``crowd.replay``, ``replay.py``): real tracks replace the social-force crowd;
+``n`` = the most people present at once in the replayed span (capped by ``crowd.replay.max_slots``),
+a pedestrian keeps its slot while present. An empty slot is never visible, hit by the lidar,
+collided with or intruded on; ``info["people_present"]`` marks the occupied slots (empty ones have
+``people_xy`` inf, ``comfort_radius`` 0, ``emotion`` -1) and the episode record holds NaN there,
+which the metrics skip. Replayed people do not react to the robot; the emotion reaction still
+changes their emotion and comfort radius (not their path). ``obstacle_jitter`` shifts every
+obstacle per reset: ``env.scenario`` is then that episode's map (planners read it at their reset).
+
 The full-body gaits the issue asks for come next: a body model (a gait library re-rooted on each
 path, phase advanced by distance walked) maps the world-frame windows ``info["people_history"]``
 to ``(n, T, 16, 3)`` gaits at the artifact's fps; ``_observe`` is where they join the observation.
@@ -32,6 +41,7 @@ names the end and ``episode()`` returns the record the metrics read.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import gymnasium
@@ -42,6 +52,7 @@ from ewarenet.navigation import metrics
 from ewarenet.navigation.comfort import COMFORT_CM, EMOTIONS
 from ewarenet.navigation.crowd import Crowd, sample_in
 from ewarenet.navigation.geometry import distance_to_segments, inside_polygons, length, to_frame
+from ewarenet.navigation.replay import Replay, ReplayCrowd, load_tracks
 from ewarenet.navigation.scenario import Scenario, load_scenario
 
 NEGATIVE = np.array([e in ("sad", "angry") for e in EMOTIONS])
@@ -58,13 +69,15 @@ class SocialNavEnv(gymnasium.Env):
             self.scenario = scenario
         else:
             self.scenario = load_scenario(scenario, **overrides)
-        s = self.scenario
+        s = self._base = self.scenario
         self.render_mode = render_mode
+        self._replay = self._build_replay(s)
         self._segments = s.segments
         self._half_fov = np.deg2rad(s.lidar.fov_deg) / 2
         self._speeds = np.array([s.crowd.speed[e] for e in EMOTIONS])
         # a world without people keeps one slot that is never visible (gymnasium spaces cannot be empty)
-        self.slots, h, r = max(s.crowd.n, 1), s.observation.history, s.robot
+        n_people = self._replay.slots if self._replay else s.crowd.n
+        self.slots, h, r = max(n_people, 1), s.observation.history, s.robot
         n = self.slots
         self.action_space = spaces.Box(np.array([0.0, -r.w_max], np.float32), np.array([r.v_max, r.w_max], np.float32))
         # bounds that hold by construction: the goal is no farther than the arena's diagonal plus all
@@ -74,6 +87,8 @@ class SocialNavEnv(gymnasium.Env):
         far = np.hypot(x1 - x0, y1 - y0) + 2 * np.sqrt(2) * r.jitter + s.max_steps * s.dt * r.v_max
         c = s.crowd
         fastest = max(c.speed.values()) * (1 + c.speed_jitter) * c.social_force.max_speed_factor
+        if self._replay:                     # the data's fastest step (and a margin for rounding)
+            fastest = self._replay.max_speed * 1.01 + 0.01
         seen = s.lidar.range + h * s.dt * fastest
         self.observation_space = spaces.Dict({
             "scans": spaces.Box(0.0, s.lidar.range, (3, s.lidar.beams), np.float32),
@@ -83,23 +98,50 @@ class SocialNavEnv(gymnasium.Env):
             "pedestrians_visible": spaces.MultiBinary(n),
         })
 
+    @staticmethod
+    def _build_replay(s: Scenario) -> Replay | None:
+        """The replayed span of ``crowd.replay`` (None for a synthetic crowd): the file is read here,
+        not when the scenario loads, so scenario files load where the data is absent."""
+        spec = s.crowd.replay
+        if spec is None:
+            return None
+        tracks = load_tracks(spec.file, spec.frame_step, spec.annotation_hz)
+        return Replay(tracks, spec.start_time, s.max_steps, s.dt, spec.speedup, s.observation.history,
+                      spec.window, spec.max_slots)
+
     # --- episode start -----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        s, rng = self.scenario, self.np_random
-        r = s.robot
+        s, rng = self._base, self.np_random
+        if s.obstacle_jitter > 0:            # this episode's map: every polygon shifted as a whole
+            j = s.obstacle_jitter
+            moved = tuple(tuple(tuple(np.add(v, shift).tolist()) for v in poly)
+                          for poly, shift in zip(s.obstacles, rng.uniform(-j, j, (len(s.obstacles), 2))))
+            self.scenario = dataclasses.replace(s, obstacles=moved)
+            self._segments = self.scenario.segments
+        s, r = self.scenario, s.robot
         def near(centre):
             return lambda: np.asarray(centre) + rng.uniform(-r.jitter, r.jitter, 2)
-        self.pos = self._free_point(near(r.start), r.radius, "robot.start")
+        people = ()
+        if self._replay:                     # start clear of the pedestrians present at state 0
+            first = self._replay.slot_xy[self._replay.history - 1]
+            people = [(p, s.crowd.radius) for p in first[np.isfinite(first[:, 0])]]
+        self.pos = self._free_point(near(r.start), r.radius, "robot.start", people)
         self.goal = self._free_point(near(r.goal), r.radius, "robot.goal")
         d = self.goal - self.pos
         self.heading = float(np.arctan2(d[1], d[0]) if r.heading is None else r.heading)
         self.velocity = np.zeros(2)
-        self.crowd, self.emotion = self._spawn_crowd(rng)
-        self.comfort = COMFORT_CM[self.emotion] / 100.0
         h = s.observation.history
-        back = np.arange(h - 1, -1, -1)[:, None, None] * s.dt            # walked at its start velocity so far
-        self.history = self.crowd.pos[None] - back * self.crowd.vel[None]  # (history, n, 2)
+        if self._replay:
+            self.crowd = ReplayCrowd(self._replay, s.crowd.radius, s.dt)
+            self._ped_emotion = self._draw_emotions(rng, len(self._replay))
+            self._slot_emotions()
+            self.history = self.crowd.history(h)
+        else:
+            self.crowd, self.emotion = self._spawn_crowd(rng)
+            self.comfort = COMFORT_CM[self.emotion] / 100.0
+            back = np.arange(h - 1, -1, -1)[:, None, None] * s.dt            # walked at its start velocity so far
+            self.history = self.crowd.pos[None] - back * self.crowd.vel[None]  # (history, n, 2)
         self.scans = np.repeat(self._scan()[None], 3, axis=0)
         self.steps, self.outcome = 0, None
         self._record = {"robot": [self.pos.copy()], "people": [self.crowd.pos.copy()], "comfort": [self.comfort.copy()]}
@@ -129,14 +171,25 @@ class SocialNavEnv(gymnasium.Env):
                                       f"pedestrian {k} (crowd.flows[{k % len(c.flows)}].start)", placed)
             placed.append((pos[k], c.radius))
         goal = sample_in(away, rng)
-        probs = np.array([c.emotions[e] for e in EMOTIONS], dtype=float)
-        emotion = rng.choice(len(EMOTIONS), size=c.n, p=probs / probs.sum())
+        emotion = self._draw_emotions(rng, c.n)
         self._pace = rng.uniform(1 - c.speed_jitter, 1 + c.speed_jitter, c.n)    # each one's own pace
         v0 = self._speeds[emotion] * self._pace
         to_goal = goal - pos
         vel = v0[:, None] * to_goal / np.maximum(length(to_goal)[:, None], 1e-9)
         crowd = Crowd(pos, vel, goal, v0, np.full(c.n, c.radius), home, away, c.social_force, rng)
         return crowd, emotion
+
+    def _draw_emotions(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        c = self.scenario.crowd
+        probs = np.array([c.emotions[e] for e in EMOTIONS], dtype=float)
+        return rng.choice(len(EMOTIONS), size=n, p=probs / probs.sum())
+
+    def _slot_emotions(self) -> None:
+        """A replay's per-slot emotion (-1 where empty) and comfort radius (NaN where empty) from
+        the per-pedestrian emotions."""
+        occ = self.crowd.occupant
+        self.emotion = np.where(occ >= 0, self._ped_emotion[occ], -1)
+        self.comfort = np.where(occ >= 0, COMFORT_CM[self.emotion] / 100.0, np.nan)
 
     # --- stepping ----------------------------------------------------------------------------
     def step(self, action):
@@ -151,33 +204,46 @@ class SocialNavEnv(gymnasium.Env):
         self.heading = float((self.heading + w * s.dt + np.pi) % (2 * np.pi) - np.pi)
         self.velocity = np.array([v, w])
         robot = (self.pos[None], [r.radius]) if s.crowd.reacts_to_robot else (np.zeros((0, 2)), [])
-        previous_emotion = self.emotion.copy()
         self.crowd.step(s.dt, *robot, self._segments)
+        if self._replay:
+            self._slot_emotions()            # occupants change as people come and go
         self._react()
-        self.history = np.concatenate([self.history[1:], self.crowd.pos[None]])
+        if self._replay:
+            self.history = self.crowd.history(s.observation.history)
+        else:
+            self.history = np.concatenate([self.history[1:], self.crowd.pos[None]])
         self.scans = np.concatenate([self.scans[1:], self._scan()[None]])
         self.steps += 1
         after = math.hypot(*(self.goal - self.pos))
         self.outcome = self._outcome(after)
         for key, value in (("robot", self.pos), ("people", self.crowd.pos), ("comfort", self.comfort)):
             self._record[key].append(value.copy())
-        reward = self._reward(before, after, w, previous_emotion)
+        reward = self._reward(before, after, w)
         terminated = self.outcome in ("success", "collision_person", "collision_obstacle")
         truncated = self.outcome == "timeout"
         return self._observe(), reward, terminated, truncated, self._info()
 
     def _react(self) -> None:
-        """The emotion reaction (``scenario.Reaction``): seeded by the episode's generator."""
+        """The emotion reaction (``scenario.Reaction``): seeded by the episode's generator. A
+        replayed pedestrian's emotion and comfort radius change, its path does not. Empty slots
+        (NaN positions) are never intruded."""
         rx = self.scenario.reaction
+        self._turned = 0
         if rx.rate == 0 or not len(self.crowd):
             return
         intruded = (length(self.crowd.pos - self.pos) < self.comfort) & ~NEGATIVE[self.emotion]
         turns = intruded & (self.np_random.random(len(self.crowd)) < 1 - math.exp(-rx.rate * self.scenario.dt))
         if turns.any():
-            angry = self.np_random.random(int(turns.sum())) < rx.angry_share
-            self.emotion[turns] = np.where(angry, EMOTIONS.index("angry"), EMOTIONS.index("sad"))
-            self.comfort = COMFORT_CM[self.emotion] / 100.0
-            self.crowd.v0 = self._speeds[self.emotion] * self._pace
+            self._turned = int(turns.sum())
+            angry = self.np_random.random(self._turned) < rx.angry_share
+            new = np.where(angry, EMOTIONS.index("angry"), EMOTIONS.index("sad"))
+            if self._replay:
+                self._ped_emotion[self.crowd.occupant[turns]] = new
+                self._slot_emotions()
+            else:
+                self.emotion[turns] = new
+                self.comfort = COMFORT_CM[self.emotion] / 100.0
+                self.crowd.v0 = self._speeds[self.emotion] * self._pace
 
     def _outcome(self, to_goal: float) -> str | None:
         s, r = self.scenario, self.scenario.robot
@@ -189,17 +255,20 @@ class SocialNavEnv(gymnasium.Env):
             return "success"
         return "timeout" if self.steps >= s.max_steps else None
 
-    def _reward(self, before: float, after: float, w: float, previous_emotion) -> float:
+    def _reward(self, before: float, after: float, w: float) -> float:
         rw = self.scenario.reward
         r_g = rw.arrival if self.outcome == "success" else rw.goal_weight * (before - after)
         r_c = rw.collision if self.outcome in ("collision_person", "collision_obstacle") else 0.0
         r_w = rw.turn_weight * abs(w) if abs(w) > rw.turn_threshold else 0.0
-        turned = (~NEGATIVE[previous_emotion] & NEGATIVE[self.emotion]).sum()
-        return float(r_g + r_c + r_w + rw.emotion * turned)
+        return float(r_g + r_c + r_w + rw.emotion * self._turned)     # pedestrians turned negative this step
 
     # --- sensing -----------------------------------------------------------------------------
     def _scan(self) -> np.ndarray:
-        return self.scenario.lidar.scan(self.pos, self.heading, self._segments, self.crowd.pos, self.crowd.radius)
+        pos, radius = self.crowd.pos, self.crowd.radius
+        if self._replay:                     # empty slots are not there to hit
+            here = np.isfinite(pos[:, 0])
+            pos, radius = pos[here], radius[here]
+        return self.scenario.lidar.scan(self.pos, self.heading, self._segments, pos, radius)
 
     def _observe(self) -> dict:
         lidar = self.scenario.lidar
@@ -218,11 +287,21 @@ class SocialNavEnv(gymnasium.Env):
         }
 
     def _info(self) -> dict:
-        return {"outcome": self.outcome, "robot_xy": self.pos.copy(), "robot_heading": self.heading,
+        info = {"outcome": self.outcome, "robot_xy": self.pos.copy(), "robot_heading": self.heading,
                 "goal_xy": self.goal.copy(), "distance_to_goal": math.hypot(*(self.goal - self.pos)),
                 "people_xy": self.crowd.pos.copy(), "people_velocity": self.crowd.vel.copy(),
                 "people_history": self.history.transpose(1, 0, 2).copy(), "emotion": self.emotion.copy(),
-                "comfort_radius": self.comfort.copy()}
+                "comfort_radius": self.comfort.copy(), "people_present": np.ones(len(self.crowd), bool)}
+        if self._replay:
+            # empty slots: infinitely far (inf compares equal to itself, NaN does not, and gymnasium's
+            # determinism check compares infos), no comfort space, emotion -1
+            here = self.crowd.occupant >= 0
+            info["people_present"] = here
+            for key in ("people_xy", "people_velocity"):
+                info[key][~here] = np.inf
+            info["people_history"][~here] = np.inf
+            info["comfort_radius"][~here] = 0.0
+        return info
 
     def episode(self) -> metrics.Episode:
         """The finished episode as the metrics read it."""
