@@ -4,8 +4,8 @@ in the loop (one batched call for all visible pedestrians at every control step)
     python benchmarks/bench_nav.py [--steps 2000] [--scenario dense] [--artifact path/to/intent.pt]
                                    [--threads 1] [--quick]
 
-Each step is the world's whole ``step`` (robot, social-force crowd, 512-beam lidar, observation)
-under a fixed action. Prints steps per second of wall time and of this process's CPU time (on a
+A replay scenario (``--scenario eth``) runs once, with its own people. Each step is the world's
+whole ``step`` (robot, social-force crowd, 512-beam lidar, observation) under a fixed action. Prints steps per second of wall time and of this process's CPU time (on a
 shared machine the CPU figure is the steadier one; both are indicative only). With ``--artifact``
 the pedestrians' gait windows are their simulated 2D paths carried by one fixed standing pose:
 a stand-in load until the body model exists (an artifact's latency does not depend on what the
@@ -28,6 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 
 from ewarenet.navigation.intent import IntentModel, plane_to_gait  # noqa: E402
+from ewarenet.navigation.scenario import load_scenario  # noqa: E402
 from ewarenet.navigation.world import SocialNavEnv  # noqa: E402
 
 STANDING = np.random.default_rng(0).normal(0.0, 0.15, (16, 3)) + [0.0, 1.0, 0.0]   # stand-in pose
@@ -76,12 +77,16 @@ def main() -> None:
           f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, {args.threads} runtime thread(s), "
           f"python {platform.python_version()}, numpy {np.__version__}")
     print(f"{'pedestrians':<14}{'steps/s (wall)':>16}{'steps/s (CPU)':>16}")
-    for n in (10, 50):
-        env = SocialNavEnv(args.scenario, crowd={"n": n})
+    replayed = load_scenario(args.scenario).crowd.replay is not None
+    for n in ((None,) if replayed else (10, 50)):    # a replay brings its own people (slots: the most at once)
+        env = SocialNavEnv(args.scenario, **({} if replayed else {"crowd": {"n": n}}))
         wall, cpu = timed(stepper(env, args.seed), steps)
-        print(f"{'n = ' + str(n):<14}{wall:>16,.0f}{cpu:>16,.0f}")
+        print(f"{'n = ' + str(env.slots) + (' (replay)' if replayed else ''):<14}{wall:>16,.0f}{cpu:>16,.0f}")
     if args.artifact is None:
         print("intent.pt in the loop: pass --artifact <run>/export/intent.pt")
+        return
+    if replayed:
+        print("intent.pt in the loop: measured on synthetic crowds only")
         return
     for n in (10, 50):
         dt = SocialNavEnv(args.scenario).scenario.dt

@@ -134,8 +134,8 @@ class Replay:
 
     ``slot_xy`` (K, n, 2): positions by slot, NaN where absent; ``occupant`` (K, n): the index into
     ``tracks`` of the slot's pedestrian, -1 where absent; ``window_xy`` (K, P, 2): each
-    pedestrian's positions with its first / last position held outside its span (observation
-    windows of a pedestrian that has just appeared repeat its first position)."""
+    pedestrian's positions, absent states filled as ``_hold_ends`` says (for observation windows);
+    ``max_speed``: the fastest step between states, in m/s of the world's clock (data x speedup)."""
 
     def __init__(self, track_list: list[Track], start_time: float, steps: int, dt: float, speedup: float = 1.0,
                  history: int = 1, window=None, max_slots: int = 64):
@@ -158,7 +158,7 @@ class Replay:
         padded = np.concatenate([xy, np.full((len(xy), 1, 2), np.nan)], axis=1)      # column -1: absent
         k = np.arange(len(self.times))[:, None]
         self.slot_xy = padded[k, self.occupant]
-        speeds = np.linalg.norm(np.diff(xy, axis=0), axis=-1) / (dt * speedup)
+        speeds = np.linalg.norm(np.diff(xy, axis=0), axis=-1) / dt       # m per second of the world's clock
         self.max_speed = float(np.nanmax(speeds)) if np.isfinite(speeds).any() else 0.0
 
     def __len__(self) -> int:
@@ -166,18 +166,18 @@ class Replay:
 
 
 def _hold_ends(xy: np.ndarray, present: np.ndarray) -> np.ndarray:
-    """``xy`` with each column's NaN / absent states filled by its nearest present one."""
+    """``xy`` with each column's absent states filled by its next present one (so an observation
+    window of a pedestrian that has just appeared, or re-entered the crop window, repeats the
+    first position of its present run), after its last present state by that one."""
     out = xy.copy()
+    steps = np.arange(len(xy))
     for j in range(xy.shape[1]):
         idx = np.flatnonzero(present[:, j])
-        if len(idx):
-            nearest = idx[np.clip(np.searchsorted(idx, np.arange(len(xy))), 0, len(idx) - 1)]
-            prev = idx[np.clip(np.searchsorted(idx, np.arange(len(xy)), side="right") - 1, 0, len(idx) - 1)]
-            use_prev = np.abs(np.arange(len(xy)) - prev) < np.abs(nearest - np.arange(len(xy)))
-            out[:, j] = xy[np.where(use_prev, prev, nearest), j]
-            out[idx, j] = xy[idx, j]
-        else:
+        if not len(idx):
             out[:, j] = 0.0
+            continue
+        nxt = np.searchsorted(idx, steps)
+        out[:, j] = xy[idx[np.minimum(nxt, len(idx) - 1)], j]
     return out
 
 

@@ -7,6 +7,11 @@ with its default; an unknown key, a value of the wrong kind and impossible geome
 start or goal inside an obstacle or outside the arena, a flow's region centred inside an
 obstacle) fail with a ValueError naming the file and the key (``crowd.flows[1].start``).
 
+A crowd is either synthetic (``crowd.n`` pedestrians on ``crowd.flows``, social force) or replayed
+(``crowd.replay``: real tracks from a crowd file, see ``ReplaySpec`` and ``replay.py``; the file
+is read when the world is built, so a scenario loads where the data are absent).
+``obstacle_jitter`` moves every obstacle per episode (seeded).
+
 The files are plain (no Hydra interpolation) so the world needs no Hydra; a Hydra entry point can
 still compose them as a config group.
 """

@@ -87,7 +87,7 @@ class SocialNavEnv(gymnasium.Env):
         far = np.hypot(x1 - x0, y1 - y0) + 2 * np.sqrt(2) * r.jitter + s.max_steps * s.dt * r.v_max
         c = s.crowd
         fastest = max(c.speed.values()) * (1 + c.speed_jitter) * c.social_force.max_speed_factor
-        if self._replay:                     # the data's fastest step (and a margin for rounding)
+        if self._replay:                     # the replay's fastest step (and a margin for rounding)
             fastest = self._replay.max_speed * 1.01 + 0.01
         seen = s.lidar.range + h * s.dt * fastest
         self.observation_space = spaces.Dict({
