@@ -13,6 +13,7 @@ import ewarenet.navigation as nav
 from ewarenet.navigation import metrics
 from ewarenet.navigation.comfort import COMFORT_CM, EMOTIONS
 from ewarenet.navigation.replay import ENV_VAR, Replay, find_crowd_file, load_tracks, read_crowd, tracks
+from ewarenet.navigation.scenario import load_scenario
 from ewarenet.navigation.world import SocialNavEnv
 
 # frames 10 apart at 2.5 Hz: frame 0 -> 0 s, 10 -> 0.4 s, 20 -> 0.8 s, 30 -> 1.2 s
@@ -129,7 +130,8 @@ def test_metrics_ignore_absent_pedestrians():
     ghost[6:] = [[3.5, 0.2]]                       # present (and close) only from state 6
     one = metrics.Episode(robot, near, 1.0, [4, 0], "success", 0.1)
     two = metrics.Episode(robot, np.concatenate([near, ghost], axis=1), [1.0, 1.0], [4, 0], "success", 0.1)
-    gone = metrics.Episode(robot, np.concatenate([near, np.full((9, 1, 2), np.nan)], axis=1), 1.0, [4, 0], "success", 0.1)
+    absent = np.full((9, 1, 2), np.nan)
+    gone = metrics.Episode(robot, np.concatenate([near, absent], axis=1), 1.0, [4, 0], "success", 0.1)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         m1, m2, m0 = (metrics.episode_metrics(e) for e in (one, two, gone))
@@ -148,8 +150,8 @@ def test_the_reaction_changes_a_replayed_emotion_not_its_path(tmp_path):
     # 0 and 40, frame_step 10: the smallest step in the file alone would be 40)
     text = "frame,ped,x,y\n0,1,0.5,0\n40,1,0.6,0\n"
     env = replay_env(write(tmp_path, text), robot={"start": [0, 0], "goal": [4, 0]}, reaction={"rate": 1000.0},
-                     crowd={"replay": {"file": str(tmp_path / "tiny.csv"), "frame_step": 10}, "emotions": {"happy": 1, "sad": 0, "angry": 0, "neutral": 0},
-                                                        "radius": 0.1})
+                     crowd={"replay": {"file": str(tmp_path / "tiny.csv"), "frame_step": 10},
+                            "emotions": {"happy": 1, "sad": 0, "angry": 0, "neutral": 0}, "radius": 0.1})
     _, info = env.reset(seed=0)
     assert info["emotion"][0] == EMOTIONS.index("happy")
     _, reward, *_, info = env.step([0.0, 0.0])
@@ -227,3 +229,24 @@ def test_a_whole_replayed_episode_stays_inside_the_observation_space():
         obs, _, terminated, truncated, _ = env.step([0.0, 0.3])       # turning on the spot
         done = terminated or truncated
     assert seen > 0
+
+
+@pytest.mark.parametrize("crowd, message", [
+    ({"replay": {"file": "eth.csv", "colour": 1}}, "unknown key crowd.replay.colour"),
+    ({"replay": {"file": "eth.csv", "speedup": 0}}, "crowd.replay.speedup must be positive"),
+    ({"replay": {"file": "eth.csv", "window": [5, 0, 1, 3]}}, "crowd.replay.window must be"),
+    ({"replay": {"file": "eth.csv", "window": [0, 1]}}, "crowd.replay.window must be a list of 4"),
+    ({"replay": {}}, "crowd.replay.file must name a crowd file"),
+    ({"n": 3, "flows": [{}], "replay": {"file": "eth.csv"}}, "crowd.replay replaces crowd.n"),
+])
+def test_bad_replay_keys_fail_naming_the_key(crowd, message):
+    with pytest.raises(ValueError, match=message):
+        load_scenario("empty", crowd=crowd)
+
+
+def test_a_missing_replay_file_fails_when_the_world_is_built_naming_the_paths(tmp_path, monkeypatch):
+    monkeypatch.setenv(ENV_VAR, str(tmp_path))
+    # the scenario itself loads without the data; the world reads the file
+    assert load_scenario("empty", crowd={"replay": {"file": "gone.csv"}}).crowd.replay.file == "gone.csv"
+    with pytest.raises(FileNotFoundError, match=f"gone.csv.*tried {tmp_path}/gone.csv"):
+        replay_env("gone.csv")

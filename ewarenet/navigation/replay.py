@@ -72,7 +72,8 @@ def read_crowd(path: str | Path) -> np.ndarray:
                     raise ValueError
                 row = [float(c) for c in cells]
             except ValueError:
-                raise ValueError(f"{path}:{line_no}: expected 4 numbers frame,ped,x,y, got {line.strip()!r:.80}") from None
+                raise ValueError(f"{path}:{line_no}: expected 4 numbers frame,ped,x,y, "
+                                 f"got {line.strip()!r:.80}") from None
             bad = [HEADER[i] for i, v in enumerate(row) if not math.isfinite(v)]
             if bad:
                 raise ValueError(f"{path}:{line_no}: non-finite {', '.join(bad)} in {line.strip()!r:.80}")
@@ -107,8 +108,9 @@ def tracks(rows: np.ndarray, where: str, frame_step: float | None = None, annota
     for ped in np.unique(rows[:, 1]):
         r = rows[rows[:, 1] == ped]
         r = r[np.argsort(r[:, 0], kind="stable")]
-        if (np.diff(r[:, 0]) == 0).any():
-            raise ValueError(f"{where}: pedestrian {ped:g} has two rows for frame {r[np.flatnonzero(np.diff(r[:, 0]) == 0)[0], 0]:g}")
+        twice = np.flatnonzero(np.diff(r[:, 0]) == 0)
+        if len(twice):
+            raise ValueError(f"{where}: pedestrian {ped:g} has two rows for frame {r[twice[0], 0]:g}")
         out.append(Track(int(ped), r[:, 0] / frame_step / annotation_hz, r[:, 2:4].copy()))
     return out
 
@@ -141,7 +143,8 @@ class Replay:
                  history: int = 1, window=None, max_slots: int = 64):
         self.tracks, self.history = track_list, history
         self.times = start_time + (np.arange(-(history - 1), steps + 1)) * dt * speedup
-        xy = np.stack([tr.at(self.times) for tr in track_list], axis=1) if track_list else np.zeros((len(self.times), 0, 2))
+        xy = (np.stack([tr.at(self.times) for tr in track_list], axis=1) if track_list
+              else np.zeros((len(self.times), 0, 2)))
         present = np.isfinite(xy[..., 0])
         if window is not None:
             x0, y0, x1, y1 = window

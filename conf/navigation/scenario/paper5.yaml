@@ -1,9 +1,9 @@
 # Our analogue of the EWareNet paper's test scenario 5, not the paper's map (its figure is empty):
-# a 20 m square with eight static blocks (two of them on the robot's straight line), 20 pedestrians in four crossing flows, the robot from
-# one corner to the opposite one. The paper's scenario 5 is the smaller of its two (robot paths
-# of 150-220 m over 2.6-3.6 min); ours stays cheap to simulate. Seeded per episode: robot start
-# and goal (jitter), block positions (obstacle_jitter), the pedestrians' starts, goals, paces and
-# emotions.
+# a 20 m square with eight static blocks (two of them on the robot's straight line), 20
+# pedestrians in four crossing flows, the robot from one corner to the opposite one. The paper's
+# scenario 5 is the smaller of its two (robot paths of 150-220 m over 2.6-3.6 min there); ours
+# stays cheap to simulate. Seeded per episode: robot start and goal (jitter), block positions
+# (obstacle_jitter), the pedestrians' starts, goals, paces and emotions.
 name: paper5
 dt: 0.1
 max_steps: 600
