@@ -6,8 +6,9 @@ in the loop (one batched call for all visible pedestrians at every control step)
 
 A replay scenario (``--scenario eth``) runs once, with its own people. Each step is the world's
 whole ``step`` (robot, social-force crowd, 512-beam lidar, observation) under a fixed action.
-Prints steps per second of wall time and of this process's CPU time (on a shared machine the CPU figure is the steadier one; both are indicative only). With ``--artifact``
-the pedestrians' gait windows are their simulated 2D paths carried by one fixed standing pose:
+Prints steps per second of wall time and of this process's CPU time (on a shared machine the CPU
+figure is the steadier one; both are indicative only). With ``--artifact`` the pedestrians' gait
+windows are their simulated 2D paths carried by one fixed standing pose:
 a stand-in load until the body model exists (an artifact's latency does not depend on what the
 gait looks like); ``--threads`` caps torch's (and ONNX Runtime's OpenMP) threads, set before
 the loader imports torch: on a busy machine the default thread count slows TorchScript tenfold.
