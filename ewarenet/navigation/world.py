@@ -76,7 +76,7 @@ class SocialNavEnv(gymnasium.Env):
         self._half_fov = np.deg2rad(s.lidar.fov_deg) / 2
         self._speeds = np.array([s.crowd.speed[e] for e in EMOTIONS])
         # a world without people keeps one slot that is never visible (gymnasium spaces cannot be empty)
-        n_people = self._replay.slots if self._replay else s.crowd.n
+        n_people = self._replay.slots if self._replay is not None else s.crowd.n
         self.slots, h, r = max(n_people, 1), s.observation.history, s.robot
         n = self.slots
         self.action_space = spaces.Box(np.array([0.0, -r.w_max], np.float32), np.array([r.v_max, r.w_max], np.float32))
@@ -87,7 +87,7 @@ class SocialNavEnv(gymnasium.Env):
         far = np.hypot(x1 - x0, y1 - y0) + 2 * np.sqrt(2) * r.jitter + s.max_steps * s.dt * r.v_max
         c = s.crowd
         fastest = max(c.speed.values()) * (1 + c.speed_jitter) * c.social_force.max_speed_factor
-        if self._replay:                     # the replay's fastest step (and a margin for rounding)
+        if self._replay is not None:         # the replay's fastest step (and a margin for rounding)
             fastest = self._replay.max_speed * 1.01 + 0.01
         seen = s.lidar.range + h * s.dt * fastest
         self.observation_space = spaces.Dict({
@@ -123,7 +123,7 @@ class SocialNavEnv(gymnasium.Env):
         def near(centre):
             return lambda: np.asarray(centre) + rng.uniform(-r.jitter, r.jitter, 2)
         people = ()
-        if self._replay:                     # start clear of the pedestrians present at state 0
+        if self._replay is not None:         # start clear of the pedestrians present at state 0
             first = self._replay.slot_xy[self._replay.history - 1]
             people = [(p, s.crowd.radius) for p in first[np.isfinite(first[:, 0])]]
         self.pos = self._free_point(near(r.start), r.radius, "robot.start", people)
@@ -132,7 +132,7 @@ class SocialNavEnv(gymnasium.Env):
         self.heading = float(np.arctan2(d[1], d[0]) if r.heading is None else r.heading)
         self.velocity = np.zeros(2)
         h = s.observation.history
-        if self._replay:
+        if self._replay is not None:
             self.crowd = ReplayCrowd(self._replay, s.crowd.radius, s.dt)
             self._ped_emotion = self._draw_emotions(rng, len(self._replay))
             self._slot_emotions()
@@ -188,8 +188,10 @@ class SocialNavEnv(gymnasium.Env):
         """A replay's per-slot emotion (-1 where empty) and comfort radius (NaN where empty) from
         the per-pedestrian emotions."""
         occ = self.crowd.occupant
-        self.emotion = np.where(occ >= 0, self._ped_emotion[occ], -1)
-        self.comfort = np.where(occ >= 0, COMFORT_CM[self.emotion] / 100.0, np.nan)
+        here = occ >= 0
+        self.emotion = np.full(len(occ), -1)
+        self.emotion[here] = self._ped_emotion[occ[here]]
+        self.comfort = np.where(here, COMFORT_CM[self.emotion] / 100.0, np.nan)
 
     # --- stepping ----------------------------------------------------------------------------
     def step(self, action):
@@ -205,10 +207,10 @@ class SocialNavEnv(gymnasium.Env):
         self.velocity = np.array([v, w])
         robot = (self.pos[None], [r.radius]) if s.crowd.reacts_to_robot else (np.zeros((0, 2)), [])
         self.crowd.step(s.dt, *robot, self._segments)
-        if self._replay:
+        if self._replay is not None:
             self._slot_emotions()            # occupants change as people come and go
         self._react()
-        if self._replay:
+        if self._replay is not None:
             self.history = self.crowd.history(s.observation.history)
         else:
             self.history = np.concatenate([self.history[1:], self.crowd.pos[None]])
@@ -237,7 +239,7 @@ class SocialNavEnv(gymnasium.Env):
             self._turned = int(turns.sum())
             angry = self.np_random.random(self._turned) < rx.angry_share
             new = np.where(angry, EMOTIONS.index("angry"), EMOTIONS.index("sad"))
-            if self._replay:
+            if self._replay is not None:
                 self._ped_emotion[self.crowd.occupant[turns]] = new
                 self._slot_emotions()
             else:
@@ -265,7 +267,7 @@ class SocialNavEnv(gymnasium.Env):
     # --- sensing -----------------------------------------------------------------------------
     def _scan(self) -> np.ndarray:
         pos, radius = self.crowd.pos, self.crowd.radius
-        if self._replay:                     # empty slots are not there to hit
+        if self._replay is not None:         # empty slots are not there to hit
             here = np.isfinite(pos[:, 0])
             pos, radius = pos[here], radius[here]
         return self.scenario.lidar.scan(self.pos, self.heading, self._segments, pos, radius)
@@ -292,7 +294,7 @@ class SocialNavEnv(gymnasium.Env):
                 "people_xy": self.crowd.pos.copy(), "people_velocity": self.crowd.vel.copy(),
                 "people_history": self.history.transpose(1, 0, 2).copy(), "emotion": self.emotion.copy(),
                 "comfort_radius": self.comfort.copy(), "people_present": np.ones(len(self.crowd), bool)}
-        if self._replay:
+        if self._replay is not None:
             # empty slots: infinitely far (inf compares equal to itself, NaN does not, and gymnasium's
             # determinism check compares infos), no comfort space, emotion -1
             here = self.crowd.occupant >= 0
