@@ -12,7 +12,8 @@ without bodies, with bodies (``--library``, default the ``gait_library.npz`` nex
 ``intent.pt`` called once per step for all visible pedestrians on the observation's gaits;
 ``--threads`` caps torch's (and ONNX Runtime's OpenMP) threads, set before the loader imports
 torch: on a busy machine the default thread count slows TorchScript tenfold.
-Printed, never asserted. ``--quick``: a few steps (for the test that keeps every
+Synthetic crowds only (a replay scenario brings its own people; ``--scenario`` names a
+synthetic one). Printed, never asserted. ``--quick``: a few steps (for the test that keeps every
 benchmark running; its numbers mean nothing).
 """
 from __future__ import annotations

@@ -224,3 +224,28 @@ def test_an_artifact_that_does_not_fit_the_worlds_bodies_fails_naming_the_field(
         check_fit({**MANIFEST, "fps": 60.0, "T_obs": 60}, "intent.pt", 30.0, 30)
     with pytest.raises(ValueError, match="body.library is null"):
         IntentModel.for_world("intent.pt", load_scenario("empty"))
+
+
+def test_bodies_on_a_replayed_crowd_start_where_each_newcomer_appears(tmp_path):
+    # ped 2 appears at 0.4 s, 2 m ahead of the robot, walking +y at 1 m/s; its slot is empty before
+    from gymnasium.utils.env_checker import check_env
+
+    csv = tmp_path / "tiny.csv"
+    csv.write_text("frame,ped,x,y\n0,1,-3,3\n30,1,-3,4\n10,2,2,0.5\n30,2,2,1.3\n")
+    lib = write_library(tmp_path / "lib.npz", [hand_gait()])
+    env = SocialNavEnv("empty", robot={"start": [0, 0], "goal": [4, 0], "jitter": 0.0}, max_steps=12,
+                       crowd={"replay": {"file": str(csv)}}, body={"library": str(lib), "fps": FPS, "window": 6})
+    obs, info = env.reset(seed=0)
+    assert np.isfinite(info["people_gaits"]).all() and not obs["pedestrians_visible"][1]
+    for _ in range(4):
+        obs, *_, info = env.step([0.0, 0.0])
+    assert obs["pedestrians_visible"].tolist() == [0, 1] and env.observation_space.contains(obs)
+    # the newcomer's window (robot frame = world here) is where it appeared, as its position window is
+    # (first position held), not dragged in from the slot's old place at the origin
+    np.testing.assert_allclose(gait_to_plane(obs["gaits"][1, :, 0]), np.tile([2.0, 0.5], (6, 1)), atol=0.05)
+    for _ in range(3):
+        obs, *_, info = env.step([0.0, 0.0])
+    root = gait_to_plane(obs["gaits"][1, :, 0])
+    np.testing.assert_allclose(root[-1], info["people_xy"][1], atol=0.05)    # then it walks along +y
+    assert root[-1, 1] > root[0, 1] + 0.15 and np.isfinite(info["people_gaits"]).all()
+    check_env(env, skip_render_check=True)

@@ -87,6 +87,10 @@ def test_an_artifact_that_does_not_fit_the_world_fails_at_load(export_dir, tmp_p
 def test_the_benchmark_runs_intent_in_the_loop(export_dir, tmp_path):  # noqa: F811
     from tests.test_benchmarks import NUM, assert_measured, run_benchmark
 
-    out = run_benchmark("bench_nav.py", "--artifact", str(export_dir / "intent.pt"), cwd=tmp_path)
-    assert_measured(out, [rf"intent.pt: n = 10: {NUM} steps/s \(wall\)",
-                          rf"intent.pt: n = 50: [\d.,]+ steps/s \(wall\), {NUM}"])
+    from ewarenet.gait_library import write_gait_library
+
+    library = write_gait_library(tmp_path / "gaits.npz", fps=30.0, seed=0)
+    out = run_benchmark("bench_nav.py", "--artifact", str(export_dir / "intent.pt"), "--library", str(library),
+                        cwd=tmp_path)
+    assert_measured(out, [rf"n = 10, bodies\s+{NUM}", rf"n = 10, bodies \+ intent.pt\s+{NUM}",
+                          rf"n = 50, bodies \+ intent.pt\s+[\d.,]+\s+{NUM}"])

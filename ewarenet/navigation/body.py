@@ -218,22 +218,43 @@ class Bodies:
 
     def reset(self, pos, vel, emotion, rng: np.random.Generator) -> None:
         """Pedestrians at ``pos`` (n, 2) walking at ``vel`` (n, 2); the window is filled as if they had
-        walked at that velocity so far (as the world's position history)."""
-        pos, vel = np.asarray(pos, float).reshape(-1, 2), np.asarray(vel, float).reshape(-1, 2)
+        walked at that velocity so far (as the world's position history). A non-finite position (a
+        replayed crowd's empty slot) stands still at the origin until ``restart`` fills it."""
+        pos, vel = _finite(pos), _finite(vel)
         n = len(pos)
         self.emotion, self.rng = np.array(emotion, copy=True), rng
         self.cycle = self.library.pick(self.emotion, rng)
-        self.phase = rng.random(n)
-        speed = np.hypot(vel[:, 0], vel[:, 1])
-        self.facing = np.where(speed > STILL, np.arctan2(vel[:, 1], vel[:, 0]), rng.uniform(-np.pi, np.pi, n))
-        back = (np.arange(self.window) - (self.window - 1)) / self.fps          # (window,) seconds, <= 0
-        xy = pos[:, None] + back[None, :, None] * vel[:, None]
-        phase = self.phase[:, None] + back[None] * speed[:, None] / self.stride[:, None]
-        first = self._pose(phase, np.repeat(self.facing[:, None], self.window, 1), xy)
+        self.phase, self.facing = np.zeros(n), np.zeros(n)
         # a ring of window slots stored twice over (slot k at k and k + window): the last window
         # frames are always one contiguous slice, and a step writes only its new frames
-        self._ring, self._head = np.concatenate([first, first], axis=1), 0
-        self.time, self.next_frame, self.xy = 0.0, 1, pos.copy()
+        self._ring = np.zeros((n, 2 * self.window, 16, 3), np.float32)
+        self._head, self.time, self.next_frame, self.xy = 0, 0.0, 1, pos.copy()
+        self.restart(np.arange(n), pos, vel)
+
+    def restart(self, rows, pos, vel) -> None:
+        """Pedestrians ``rows`` start afresh at ``pos`` (len(rows), 2) walking at ``vel``: a new phase
+        and facing, and their window refilled as if they had walked at ``vel`` so far (a replayed
+        slot's new occupant)."""
+        rows = np.asarray(rows, dtype=int)
+        if not len(rows):
+            return
+        pos, vel = _finite(pos), _finite(vel)
+        self.phase[rows] = self.rng.random(len(rows))
+        speed = np.hypot(vel[:, 0], vel[:, 1])
+        self.facing[rows] = np.where(speed > STILL, np.arctan2(vel[:, 1], vel[:, 0]),
+                                     self.rng.uniform(-np.pi, np.pi, len(rows)))
+        back = (np.arange(self.window) - (self.window - 1)) / self.fps          # (window,) seconds, <= 0
+        xy = pos[:, None] + back[None, :, None] * vel[:, None]
+        phase = self.phase[rows, None] + back[None] * speed[:, None] / self.stride[rows, None]
+        cycle, self.cycle = self.cycle, self.cycle[rows]                        # _pose reads self.cycle
+        try:
+            first = self._pose(phase, np.repeat(self.facing[rows, None], self.window, 1), xy)
+        finally:
+            self.cycle = cycle
+        slots = (self._head + np.arange(self.window)) % self.window            # oldest first
+        self._ring[rows[:, None], slots[None]] = first
+        self._ring[rows[:, None], slots[None] + self.window] = first
+        self.xy[rows] = pos
 
     @property
     def frames(self) -> np.ndarray:
@@ -245,8 +266,10 @@ class Bodies:
         return self.library.stride[self.cycle]
 
     def step(self, pos, dt: float, emotion=None) -> None:
-        """The pedestrians moved from their last positions to ``pos`` (n, 2) over ``dt`` seconds."""
+        """The pedestrians moved from their last positions to ``pos`` (n, 2) over ``dt`` seconds (a
+        non-finite position, a replayed crowd's empty slot, stays where it was)."""
         pos = np.asarray(pos, float).reshape(-1, 2)
+        pos = np.where(np.isfinite(pos), pos, self.xy)
         if emotion is not None and (emotion != self.emotion).any():
             changed = emotion != self.emotion
             self.emotion = np.array(emotion, copy=True)
@@ -284,6 +307,12 @@ class Bodies:
         out[..., 1] = local[..., 1]
         out[..., 2] = c * local[..., 2] - s * local[..., 0] - xy[..., 1, None]
         return out
+
+
+def _finite(xy) -> np.ndarray:
+    """(n, 2) floats with non-finite rows (empty replay slots) set to zero."""
+    a = np.asarray(xy, float).reshape(-1, 2)
+    return np.where(np.isfinite(a).all(axis=1, keepdims=True), a, 0.0)
 
 
 def to_robot_frame(frames: np.ndarray, origin, heading: float) -> np.ndarray:
