@@ -1,0 +1,218 @@
+"""The intent-aware sampling planner (dynamic-window style) and the factory of its three variants.
+
+Every control step: sample constant controls ``(v, w)`` on a grid over the unicycle's limits (or
+over the dynamic window ``v_prev +- a_v dt``, ``w_prev +- a_w dt`` with ``accel`` given), roll each
+out for ``T = round(horizon / dt)`` steps exactly as the world integrates it (heading midpoint),
+in the robot's frame, and pick the feasible sample of least cost
+
+    J = goal_weight * min_t D(p_t)                              (the rollout's closest approach)
+      + heading_weight * |the way to the goal from the last pose| / pi
+      + comfort_weight * agg_t sum_i g_i(p_t; q_i(t))          (agg: mean or max over the horizon)
+      + obstacle_weight * max(0, 1 - clearance / obstacle_margin)
+      + smooth_weight * ((dv / v_max)^2 + (dw / w_max)^2)      (change from the last command)
+
+with ``D`` the path length to the goal around the static obstacles (``goal_field.GoalField``, built
+once per goal; the straight distance in a world without obstacles or with ``goal_field=False``) and
+its descent the "way", ``g_i`` pedestrian i's comfort-space Gaussian (``comfort.py``, the spec's asymmetric form, its
+``C_i`` and heading from the predictor) placed on its *predicted* position ``q_i(t)`` at the rollout's
+time ``t`` (the forecast interpolated linearly; past its horizon continued at its last step's
+velocity). Infeasible: the robot's disc within ``robot.radius`` of an obstacle edge, or within
+``robot.radius + person_radius + people_margin`` of a predicted person, at any rollout step (with
+``v_max dt`` below the robot's diameter, crossing an edge between steps cannot go unseen). When no
+sample is feasible, the one keeping the largest clearance is taken (brake or turn away).
+
+Vectorised over samples x time x pedestrians in numpy; static obstacles in reach only (edges
+within ``v_max * horizon + margins`` of the robot are kept each step).
+
+Variants (``make_intent_planner``): ``intent`` (``IntentPredictor``), ``intent_uniform`` (its
+predictions, emotion-free ``C_i``), ``constant_velocity`` (``ConstantVelocityPredictor``).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ewarenet.navigation.comfort import VEGA_SIGMAS, gaussian_coefficients
+from ewarenet.navigation.geometry import length, nearest_on_segments, to_frame
+from ewarenet.navigation.goal_field import GoalField
+from ewarenet.navigation.predictors import ConstantVelocityPredictor, Forecast, IntentPredictor
+
+VARIANTS = ("intent", "intent_uniform", "constant_velocity")
+
+
+def positions_at(forecast: Forecast, times) -> np.ndarray:
+    """Each pedestrian's position at ``times`` (T,) seconds from now: ``(N, T, 2)``; linear between
+    the present and the forecast's steps, past the last one at the last step's velocity."""
+    track = np.concatenate([forecast.present[:, None], forecast.future], axis=1)     # (N, K + 1, 2)
+    K = track.shape[1] - 1
+    s = np.asarray(times, dtype=float) / forecast.dt
+    i0 = np.minimum(np.floor(s).astype(int), K - 1)
+    frac = (s - i0)[None, :, None]                       # > 1 past the forecast: extrapolation
+    return track[:, i0] + frac * (track[:, i0 + 1] - track[:, i0])
+
+
+class IntentPlanner:
+    """``IntentPlanner(predictor, *, horizon=1.6, v_samples=9, w_samples=21, accel=None,
+    goal_weight=1.0, heading_weight=0.3, comfort_weight=1.0, comfort_agg="mean",
+    obstacle_weight=0.5, obstacle_margin=0.5, people_margin=0.05, smooth_weight=0.05,
+    person_radius=None, sigmas=None, goal_field=True, field_resolution=0.1)``; ``accel`` ``(a_v, a_w)`` (m/s^2, rad/s^2) or None (the
+    whole box each step: the world limits no acceleration); ``person_radius`` None: the scenario's
+    ``crowd.radius``; ``sigmas`` the comfort Gaussian's (default Vega's)."""
+
+    def __init__(self, predictor, *, horizon: float = 1.6, v_samples: int = 9, w_samples: int = 21,
+                 accel=None, goal_weight: float = 1.0, heading_weight: float = 0.3, comfort_weight: float = 1.0,
+                 comfort_agg: str = "mean", obstacle_weight: float = 0.5, obstacle_margin: float = 0.5,
+                 people_margin: float = 0.05, smooth_weight: float = 0.05, person_radius: float | None = None,
+                 sigmas: dict | None = None, goal_field: bool = True, field_resolution: float = 0.1):
+        if comfort_agg not in ("mean", "max"):
+            raise ValueError(f"IntentPlanner: comfort_agg must be 'mean' or 'max', got {comfort_agg!r}")
+        if not horizon > 0 or v_samples < 2 or w_samples < 2:
+            raise ValueError(f"IntentPlanner: horizon must be > 0 and v_samples, w_samples >= 2, got "
+                             f"{horizon}, {v_samples}, {w_samples}")
+        self.predictor, self.horizon = predictor, float(horizon)
+        self.v_samples, self.w_samples = int(v_samples), int(w_samples)
+        self.accel = None if accel is None else tuple(float(a) for a in accel)
+        self.goal_weight, self.heading_weight = goal_weight, heading_weight
+        self.comfort_weight, self.comfort_agg = comfort_weight, comfort_agg
+        self.obstacle_weight, self.obstacle_margin = obstacle_weight, obstacle_margin
+        self.people_margin, self.smooth_weight = people_margin, smooth_weight
+        self._person_radius = person_radius
+        self.sigmas = {**VEGA_SIGMAS, **(sigmas or {})}
+        self.goal_field, self.field_resolution = bool(goal_field), float(field_resolution)
+        self.last: dict = {}
+
+    def reset(self, env) -> None:
+        s = env.unwrapped.scenario
+        self.dt, self.radius = float(s.dt), float(s.robot.radius)
+        self.v_max, self.w_max = float(s.robot.v_max), float(s.robot.w_max)
+        self.person_radius = float(s.crowd.radius if self._person_radius is None else self._person_radius)
+        self.segments = s.segments
+        self.T = max(1, int(round(self.horizon / self.dt)))
+        self.times = np.arange(1, self.T + 1) * self.dt
+        self.reach = self.v_max * self.T * self.dt + self.radius + self.obstacle_margin
+        self.prev = np.zeros(2)
+        self._scenario, self._field, self._field_goal = s, None, None
+        if hasattr(self.predictor, "reset"):
+            self.predictor.reset(env)
+
+    # --- sampling and rollouts -----------------------------------------------------------------
+    def controls(self) -> np.ndarray:
+        """(M, 2) sampled ``(v, w)``: the grid over the (dynamic) window, plus the last command."""
+        v_lo, v_hi, w_lo, w_hi = 0.0, self.v_max, -self.w_max, self.w_max
+        if self.accel is not None:
+            dv, dw = self.accel[0] * self.dt, self.accel[1] * self.dt
+            v_lo, v_hi = max(v_lo, self.prev[0] - dv), min(v_hi, self.prev[0] + dv)
+            w_lo, w_hi = max(w_lo, self.prev[1] - dw), min(w_hi, self.prev[1] + dw)
+        v, w = np.meshgrid(np.linspace(v_lo, v_hi, self.v_samples), np.linspace(w_lo, w_hi, self.w_samples))
+        return np.concatenate([np.stack([v.ravel(), w.ravel()], axis=1), self.prev[None]])
+
+    def rollout(self, u) -> tuple[np.ndarray, np.ndarray]:
+        """Constant controls ``u`` (M, 2) from the robot's pose (the origin, heading 0): positions
+        (M, T, 2) and headings (M, T), integrated as the world does (``world.step``)."""
+        v, w = u[:, :1], u[:, 1:]
+        heading = w * self.times                                        # (M, T) after each step
+        mid = heading - w * (self.dt / 2)
+        p = np.stack([np.cumsum(v * self.dt * np.cos(mid), axis=1), np.cumsum(v * self.dt * np.sin(mid), axis=1)], -1)
+        return p, heading
+
+    # --- costs -------------------------------------------------------------------------------------
+    def obstacle_clearance(self, p, info) -> np.ndarray:
+        """(M,) the least distance of the robot's disc edge to an obstacle edge over each rollout."""
+        if not len(self.segments):
+            return np.full(len(p), np.inf)
+        segs = to_frame(self.segments, np.asarray(info["robot_xy"], float), float(info["robot_heading"]))
+        near = segs[length(nearest_on_segments(np.zeros((1, 2)), segs)[0]) < self.reach]
+        if not len(near):
+            return np.full(len(p), np.inf)
+        d = length(nearest_on_segments(p.reshape(-1, 2), near) - p.reshape(-1, 1, 2)).min(axis=1)
+        return d.reshape(p.shape[:2]).min(axis=1) - self.radius
+
+    def people_terms(self, p, forecast: Forecast) -> tuple[np.ndarray, np.ndarray]:
+        """(M,) clearance to the predicted people (disc edges) and (M,) the comfort intrusion
+        ``agg_t sum_i g_i``, pedestrians at their predicted positions at each rollout time."""
+        M = len(p)
+        if not len(forecast):
+            return np.full(M, np.inf), np.zeros(M)
+        q = positions_at(forecast, self.times)                          # (N, T, 2)
+        dx = p[:, :, None, 0] - q.transpose(1, 0, 2)[None, :, :, 0]    # (M, T, N)
+        dy = p[:, :, None, 1] - q.transpose(1, 0, 2)[None, :, :, 1]
+        clearance = np.hypot(dx, dy).min(axis=(1, 2)) - self.radius - self.person_radius
+        th = np.asarray(forecast.heading, float)
+        ahead = dx * np.cos(th) + dy * np.sin(th) >= 0                 # front variance ahead, rear behind
+        kf = gaussian_coefficients(th, self.sigmas["front"], self.sigmas["side"])
+        kr = gaussian_coefficients(th, self.sigmas["rear"], self.sigmas["side"])
+        k1, k2, k3 = (np.where(ahead, f, r) for f, r in zip(kf, kr))
+        g = np.asarray(forecast.C, float) * np.exp(-(k1 * dx * dx + 2 * k2 * dx * dy + k3 * dy * dy))
+        per_step = g.sum(axis=2)                                        # (M, T): summed over people
+        return clearance, per_step.mean(axis=1) if self.comfort_agg == "mean" else per_step.max(axis=1)
+
+    def goal_terms(self, p, heading, observation, info) -> tuple[np.ndarray, np.ndarray]:
+        """(M,) the closest approach to the goal over each rollout (the grid path length around the
+        obstacles with a map, else the straight distance) and (M,) the last heading's deviation
+        from the way there (the field's descent, or the goal's bearing), in [0, 1]."""
+        if self.goal_field and len(self.segments):
+            field = self._goal_field(np.asarray(info["goal_xy"], float))
+            xy, th = np.asarray(info["robot_xy"], float), float(info["robot_heading"])
+            c, s = np.cos(th), np.sin(th)
+            world = xy + np.stack([c * p[..., 0] - s * p[..., 1], s * p[..., 0] + c * p[..., 1]], -1)
+            closest = field.value(world).min(axis=1)
+            e, h = world[:, -1], field.res
+            grad = np.stack([field.value(e + [h, 0]) - field.value(e - [h, 0]),
+                             field.value(e + [0, h]) - field.value(e - [0, h])], -1)
+            way = np.arctan2(-grad[:, 1], -grad[:, 0]) - th             # the descent, in the robot's frame
+        else:
+            to_goal = np.asarray(observation["goal"], dtype=float) - p   # (M, T, 2)
+            closest = length(to_goal).min(axis=1)
+            way = np.arctan2(to_goal[:, -1, 1], to_goal[:, -1, 0])
+        deviation = way - heading[:, -1]
+        return closest, np.abs((deviation + np.pi) % (2 * np.pi) - np.pi) / np.pi
+
+    def _goal_field(self, goal) -> GoalField:
+        if self._field is None or not np.allclose(goal, self._field_goal):
+            s = self._scenario
+            pts = np.concatenate([np.reshape(s.arena, (2, 2)), np.concatenate([np.asarray(o) for o in s.obstacles])])
+            bounds = (*(pts.min(axis=0) - 1.5), *(pts.max(axis=0) + 1.5))
+            self._field = GoalField(goal, s.obstacles, bounds, self.radius + 0.05, self.field_resolution)
+            self._field_goal = goal.copy()
+        return self._field
+
+    def act(self, observation: dict, info: dict) -> np.ndarray:
+        u = self.controls()
+        p, heading = self.rollout(u)
+        closest, bearing = self.goal_terms(p, heading, observation, info)
+        clear_obs = self.obstacle_clearance(p, info)
+        forecast = self.predictor.predict(observation)
+        clear_people, comfort = self.people_terms(p, forecast)
+        du = (u - self.prev) / [self.v_max, self.w_max]
+        cost = (self.goal_weight * closest + self.heading_weight * bearing + self.comfort_weight * comfort
+                + self.obstacle_weight * np.clip(1 - clear_obs / self.obstacle_margin, 0, 1)
+                + self.smooth_weight * (du ** 2).sum(axis=1))
+        feasible = (clear_obs > 0) & (clear_people > self.people_margin)
+        if feasible.any():
+            best = int(np.argmin(np.where(feasible, cost, np.inf)))
+        else:       # nothing safe: clear of the (certain) map first, then the most room from people
+            room = np.where(clear_obs > 0, clear_people, clear_obs - 1e3)
+            best = int(np.lexsort((cost, -np.round(room, 3)))[0])
+        self.prev = u[best].copy()
+        self.last = {"controls": u, "rollouts": p, "cost": cost, "comfort": comfort, "feasible": feasible,
+                     "best": best, "forecast": forecast}
+        return u[best].astype(np.float32)
+
+
+def make_intent_planner(variant: str, model=None, *, fps: float | None = None, window: int | None = None,
+                        cv_steps: int = 20, cv_step_dt: float = 0.1, **planner_kwargs) -> IntentPlanner:
+    """One of ``VARIANTS``: ``intent`` / ``intent_uniform`` need ``model`` (an ``intent.IntentModel``, or
+    an artifact path loaded with the gait windows' ``fps`` and ``window``); ``constant_velocity``
+    continues the observed windows (``cv_steps`` of ``cv_step_dt``). ``planner_kwargs`` go to
+    ``IntentPlanner`` (weights, horizon, sample counts)."""
+    if variant == "constant_velocity":
+        return IntentPlanner(ConstantVelocityPredictor(cv_steps, cv_step_dt), **planner_kwargs)
+    if variant not in VARIANTS:
+        raise ValueError(f"unknown intent planner variant {variant!r} (variants: {', '.join(VARIANTS)})")
+    if model is None:
+        raise ValueError(f"intent planner variant {variant!r} needs model= (an IntentModel or an intent.pt path)")
+    if not hasattr(model, "predict"):
+        from ewarenet.navigation.intent import IntentModel
+        if fps is None:
+            raise ValueError(f"intent planner variant {variant!r}: loading {model} needs fps= (the gait windows' rate)")
+        model = IntentModel(model, fps=fps, window=window)
+    return IntentPlanner(IntentPredictor(model, uniform=variant == "intent_uniform"), **planner_kwargs)
