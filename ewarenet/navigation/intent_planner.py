@@ -5,8 +5,8 @@ over the dynamic window ``v_prev +- a_v dt``, ``w_prev +- a_w dt`` with ``accel`
 out for ``T = round(horizon / dt)`` steps exactly as the world integrates it (heading midpoint),
 in the robot's frame, and pick the feasible sample of least cost
 
-    J = goal_weight * min_t D(p_t)                              (the rollout's closest approach)
-      + heading_weight * |the way to the goal from the last pose| / pi
+    J = goal_weight * (v_max t_k + D(p_k))     (k: the last step, or the first within the goal's tolerance)
+      + heading_weight * |the way to the goal at step k| / pi
       + comfort_weight * agg_t sum_i g_i(p_t; q_i(t))          (agg: mean or max over the horizon)
       + obstacle_weight * max(0, 1 - clearance / obstacle_margin)
       + smooth_weight * ((dv / v_max)^2 + (dw / w_max)^2)      (change from the last command)
@@ -52,15 +52,15 @@ def positions_at(forecast: Forecast, times) -> np.ndarray:
 
 class IntentPlanner:
     """``IntentPlanner(predictor, *, horizon=1.6, v_samples=9, w_samples=21, accel=None,
-    goal_weight=1.0, heading_weight=0.3, comfort_weight=1.0, comfort_agg="mean",
+    goal_weight=1.0, heading_weight=0.3, comfort_weight=4.0, comfort_agg="max",
     obstacle_weight=0.5, obstacle_margin=0.5, people_margin=0.05, smooth_weight=0.05,
     person_radius=None, sigmas=None, goal_field=True, field_resolution=0.1)``; ``accel`` ``(a_v, a_w)`` (m/s^2, rad/s^2) or None (the
     whole box each step: the world limits no acceleration); ``person_radius`` None: the scenario's
     ``crowd.radius``; ``sigmas`` the comfort Gaussian's (default Vega's)."""
 
     def __init__(self, predictor, *, horizon: float = 1.6, v_samples: int = 9, w_samples: int = 21,
-                 accel=None, goal_weight: float = 1.0, heading_weight: float = 0.3, comfort_weight: float = 1.0,
-                 comfort_agg: str = "mean", obstacle_weight: float = 0.5, obstacle_margin: float = 0.5,
+                 accel=None, goal_weight: float = 1.0, heading_weight: float = 0.3, comfort_weight: float = 4.0,
+                 comfort_agg: str = "max", obstacle_weight: float = 0.5, obstacle_margin: float = 0.5,
                  people_margin: float = 0.05, smooth_weight: float = 0.05, person_radius: float | None = None,
                  sigmas: dict | None = None, goal_field: bool = True, field_resolution: float = 0.1):
         if comfort_agg not in ("mean", "max"):
@@ -82,7 +82,7 @@ class IntentPlanner:
 
     def reset(self, env) -> None:
         s = env.unwrapped.scenario
-        self.dt, self.radius = float(s.dt), float(s.robot.radius)
+        self.dt, self.radius, self.goal_tolerance = float(s.dt), float(s.robot.radius), float(s.robot.goal_tolerance)
         self.v_max, self.w_max = float(s.robot.v_max), float(s.robot.w_max)
         self.person_radius = float(s.crowd.radius if self._person_radius is None else self._person_radius)
         self.segments = s.segments
@@ -146,25 +146,37 @@ class IntentPlanner:
         return clearance, per_step.mean(axis=1) if self.comfort_agg == "mean" else per_step.max(axis=1)
 
     def goal_terms(self, p, heading, observation, info) -> tuple[np.ndarray, np.ndarray]:
-        """(M,) the closest approach to the goal over each rollout (the grid path length around the
-        obstacles with a map, else the straight distance) and (M,) the last heading's deviation
-        from the way there (the field's descent, or the goal's bearing), in [0, 1]."""
+        """(M,) each rollout's estimate of the way to the goal, ``v_max t_k + D(p_k)`` metres at its
+        last step k, or at its first step within the goal's tolerance (the episode ends there: a
+        rollout through the goal scores its arrival time, not where it would drive on), with ``D`` the grid path length around the
+        obstacles with a map, else the straight distance; and (M,) the heading's deviation from the
+        way there (the field's descent, or the goal's bearing) at that step, in [0, 1]."""
+        M = len(p)
         if self.goal_field and len(self.segments):
             field = self._goal_field(np.asarray(info["goal_xy"], float))
             xy, th = np.asarray(info["robot_xy"], float), float(info["robot_heading"])
             c, s = np.cos(th), np.sin(th)
             world = xy + np.stack([c * p[..., 0] - s * p[..., 1], s * p[..., 0] + c * p[..., 1]], -1)
-            closest = field.value(world).min(axis=1)
-            e, h = world[:, -1], field.res
+            left = field.value(world)                                   # (M, T)
+            k = self._arrival_step(left)
+            e, h = world[np.arange(M), k], field.res
             grad = np.stack([field.value(e + [h, 0]) - field.value(e - [h, 0]),
                              field.value(e + [0, h]) - field.value(e - [0, h])], -1)
             way = np.arctan2(-grad[:, 1], -grad[:, 0]) - th             # the descent, in the robot's frame
         else:
             to_goal = np.asarray(observation["goal"], dtype=float) - p   # (M, T, 2)
-            closest = length(to_goal).min(axis=1)
-            way = np.arctan2(to_goal[:, -1, 1], to_goal[:, -1, 0])
-        deviation = way - heading[:, -1]
-        return closest, np.abs((deviation + np.pi) % (2 * np.pi) - np.pi) / np.pi
+            left = length(to_goal)
+            k = self._arrival_step(left)
+            g = to_goal[np.arange(M), k]
+            way = np.arctan2(g[:, 1], g[:, 0])
+        estimate = left[np.arange(M), k] + self.v_max * self.times[k]
+        # where the goal is reached the heading no longer matters
+        deviation = np.where(left[np.arange(M), k] < self.goal_tolerance, 0.0, way - heading[np.arange(M), k])
+        return estimate, np.abs((deviation + np.pi) % (2 * np.pi) - np.pi) / np.pi
+
+    def _arrival_step(self, left) -> np.ndarray:
+        arrived = left < self.goal_tolerance
+        return np.where(arrived.any(axis=1), arrived.argmax(axis=1), left.shape[1] - 1)
 
     def _goal_field(self, goal) -> GoalField:
         if self._field is None or not np.allclose(goal, self._field_goal):
@@ -178,12 +190,12 @@ class IntentPlanner:
     def act(self, observation: dict, info: dict) -> np.ndarray:
         u = self.controls()
         p, heading = self.rollout(u)
-        closest, bearing = self.goal_terms(p, heading, observation, info)
+        to_go, bearing = self.goal_terms(p, heading, observation, info)
         clear_obs = self.obstacle_clearance(p, info)
         forecast = self.predictor.predict(observation)
         clear_people, comfort = self.people_terms(p, forecast)
         du = (u - self.prev) / [self.v_max, self.w_max]
-        cost = (self.goal_weight * closest + self.heading_weight * bearing + self.comfort_weight * comfort
+        cost = (self.goal_weight * to_go + self.heading_weight * bearing + self.comfort_weight * comfort
                 + self.obstacle_weight * np.clip(1 - clear_obs / self.obstacle_margin, 0, 1)
                 + self.smooth_weight * (du ** 2).sum(axis=1))
         feasible = (clear_obs > 0) & (clear_people > self.people_margin)
