@@ -218,3 +218,20 @@ def test_intent_predictor_with_a_real_artifact_drives_the_planner(export_dir):  
     action = planner.act({**obs_env, **{k: obs[k] for k in ("pedestrians", "pedestrians_visible", "gaits")}}, info)
     assert action.shape == (2,) and 0 <= action[0] <= 1
 
+
+
+def test_the_planners_comfort_cost_is_the_comfort_spaces_gaussian():
+    env = SocialNavEnv("empty", **STRAIGHT)
+    planner = IntentPlanner(None, horizon=0.3)
+    planner.reset(env)
+    rng = np.random.default_rng(1)
+    p = rng.uniform(-3, 3, (6, planner.T, 2))                       # 6 hand-made "rollouts"
+    f = Forecast(rng.uniform(-2, 2, (4, 2)), rng.uniform(-2, 2, (4, 5, 2)), 0.1,
+                 rng.uniform(-np.pi, np.pi, 4), rng.uniform(0.4, 1.2, 4), np.arange(4))
+    clearance, comfort = planner.people_terms(p, f)
+    q = positions_at(f, planner.times)                               # (N, T, 2)
+    want = np.array([max(cs.comfort_field(p[m, k][None], q[:, k], f.heading, f.C)[:, 0].sum()
+                         for k in range(planner.T)) for m in range(6)])
+    np.testing.assert_allclose(comfort, want, rtol=1e-10)
+    d = length(p[:, :, None] - q.transpose(1, 0, 2)[None]).min(axis=(1, 2))
+    np.testing.assert_allclose(clearance, d - 0.3 - 0.25)

@@ -10,7 +10,10 @@ datamodules, export, embedding, synthetic). ``tests/test_navigation_imports.py``
 - ``world``: the gymnasium.Env ``ewarenet/SocialNav-v0`` (``scenario``, ``crowd``, ``lidar``,
   ``geometry`` beneath it); scenarios are ``conf/navigation/scenario/*.yaml``;
 - ``intent``: ``intent.pt`` / ``.onnx`` in the loop, batched; the constant-velocity predictor;
-- ``planners``: the planner interface (``reset``, ``act``) and the go-to-goal baseline.
+- ``planners``: the planner interface (``reset``, ``act``) and the go-to-goal baseline;
+- ``intent_planner``: the intent-aware sampling planner (comfort spaces on predicted futures) and
+  its variants ``intent`` / ``intent_uniform`` / ``constant_velocity``, with ``predictors`` (what it
+  foresees people with) and ``goal_field`` (the static map's path length to the goal).
 """
 
 ENV_ID = "ewarenet/SocialNav-v0"

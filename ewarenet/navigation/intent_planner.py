@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ewarenet.navigation.comfort import VEGA_SIGMAS, gaussian_coefficients
+from ewarenet.navigation.comfort import VEGA_SIGMAS
 from ewarenet.navigation.geometry import length, nearest_on_segments, to_frame
 from ewarenet.navigation.goal_field import GoalField
 from ewarenet.navigation.predictors import ConstantVelocityPredictor, Forecast, IntentPredictor
@@ -132,16 +132,18 @@ class IntentPlanner:
         M = len(p)
         if not len(forecast):
             return np.full(M, np.inf), np.zeros(M)
-        q = positions_at(forecast, self.times)                          # (N, T, 2)
-        dx = p[:, :, None, 0] - q.transpose(1, 0, 2)[None, :, :, 0]    # (M, T, N)
-        dy = p[:, :, None, 1] - q.transpose(1, 0, 2)[None, :, :, 1]
-        clearance = np.hypot(dx, dy).min(axis=(1, 2)) - self.radius - self.person_radius
+        q = positions_at(forecast, self.times).transpose(1, 0, 2)       # (T, N, 2)
+        dx, dy = p[:, :, None, 0] - q[None, :, :, 0], p[:, :, None, 1] - q[None, :, :, 1]   # (M, T, N)
+        # the Gaussian in each pedestrian's own frame (u ahead, w to its left): the spec's rotated
+        # form, k1 dx^2 + 2 k2 dx dy + k3 dy^2 = u^2 / (2 s^2) + w^2 / (2 s_side^2), cheaper here
         th = np.asarray(forecast.heading, float)
-        ahead = dx * np.cos(th) + dy * np.sin(th) >= 0                 # front variance ahead, rear behind
-        kf = gaussian_coefficients(th, self.sigmas["front"], self.sigmas["side"])
-        kr = gaussian_coefficients(th, self.sigmas["rear"], self.sigmas["side"])
-        k1, k2, k3 = (np.where(ahead, f, r) for f, r in zip(kf, kr))
-        g = np.asarray(forecast.C, float) * np.exp(-(k1 * dx * dx + 2 * k2 * dx * dy + k3 * dy * dy))
+        c, s = np.cos(th), np.sin(th)
+        u, w = dx * c + dy * s, dy * c - dx * s
+        u2, w2 = u * u, w * w
+        clearance = np.sqrt((u2 + w2).min(axis=(1, 2))) - self.radius - self.person_radius
+        sg = self.sigmas
+        front_or_rear = np.where(u >= 0, 0.5 / sg["front"] ** 2, 0.5 / sg["rear"] ** 2)
+        g = np.asarray(forecast.C, float) * np.exp(-(u2 * front_or_rear + w2 * (0.5 / sg["side"] ** 2)))
         per_step = g.sum(axis=2)                                        # (M, T): summed over people
         return clearance, per_step.mean(axis=1) if self.comfort_agg == "mean" else per_step.max(axis=1)
 

@@ -8,7 +8,7 @@ and the people only as its sensors see them (the observation: lidar scans, each 
 pedestrian's window in the robot's frame, their gaits). ``info``'s ground truth about people
 (``people_xy``, ``emotion``, ``comfort_radius``) is for the metrics, never for planning.
 
-Only the baseline lives here yet: ``GoToGoal`` turns towards the goal and drives at full speed
+The baseline lives here (the intent-aware sampling planner in ``intent_planner.py``): ``GoToGoal`` turns towards the goal and drives at full speed
 once roughly facing it, blind to people and obstacles (the sanity check: it must arrive in an
 empty world; anything cleverer must beat it in a crowd).
 """
