@@ -86,7 +86,9 @@ def test_the_comfort_cost_keeps_more_room_from_a_pedestrian_crossing_the_path():
     robot = run_episode(env, GoToGoal(), seed=0)[0].robot_xy
     d_gtg = length(robot - ScriptedCrossing(1.0).at(np.arange(len(robot)) * env.scenario.dt)).min()
     d_off, g_off = crossing_run(1.0, comfort_weight=0.0)
-    d_on, g_on = crossing_run(1.0)                       # the default weight, 4
+    # weight 4: where this lone encounter tips from passing close behind to waiting (the default, 2,
+    # tuned on crowds, still passes close here; see the README's numbers)
+    d_on, g_on = crossing_run(1.0, comfort_weight=4.0)
     assert d_gtg < 0.55                                  # go-to-goal walks into it (bodies touch at 0.55)
     assert d_off > 0.55                                  # the hard constraint alone just clears it
     assert d_on > d_off + 0.3 and g_on < 0.8 * g_off     # the comfort cost keeps well away
@@ -95,7 +97,7 @@ def test_the_comfort_cost_keeps_more_room_from_a_pedestrian_crossing_the_path():
 def test_a_higher_comfort_multiplier_keeps_more_distance():
     sad = cs.comfort_multiplier(np.eye(4)[[1]], np.array([0]))[0]          # 1.127 m (both facing: v_g 1)
     happy = cs.comfort_multiplier(np.eye(4)[[0]], np.array([0]))[0]        # 0.900 m
-    (d_sad, g_sad), (d_happy, g_happy) = crossing_run(sad), crossing_run(happy)
+    (d_sad, g_sad), (d_happy, g_happy) = crossing_run(sad, comfort_weight=4.0), crossing_run(happy, comfort_weight=4.0)
     assert d_sad > d_happy + 0.1 and g_sad < g_happy
 
 

@@ -21,6 +21,12 @@ velocity). Infeasible: the robot's disc within ``robot.radius`` of an obstacle e
 ``v_max dt`` below the robot's diameter, crossing an edge between steps cannot go unseen). When no
 sample is feasible, the one keeping the largest clearance is taken (brake or turn away).
 
+Units: the goal term is metres (1 m ~ 1 s at v_max 1), ``g`` is ``C_i`` (about 1 m) at a person's
+centre, so ``comfort_weight`` 2 trades a full intrusion for 2 m (2 s) of detour or waiting. Vega's
+Gaussian is broad (2 m ahead): weight 4 makes a lone crossing pedestrian be waited for, but freezes
+the robot in dense crowds (timeouts); 2 was the better compromise on ``crossing`` and ``dense``.
+``comfort_agg`` max: the worst moment of the rollout (mean dilutes a short close pass).
+
 Vectorised over samples x time x pedestrians in numpy; static obstacles in reach only (edges
 within ``v_max * horizon + margins`` of the robot are kept each step).
 
@@ -52,14 +58,14 @@ def positions_at(forecast: Forecast, times) -> np.ndarray:
 
 class IntentPlanner:
     """``IntentPlanner(predictor, *, horizon=1.6, v_samples=9, w_samples=21, accel=None,
-    goal_weight=1.0, heading_weight=0.3, comfort_weight=4.0, comfort_agg="max",
+    goal_weight=1.0, heading_weight=0.3, comfort_weight=2.0, comfort_agg="max",
     obstacle_weight=0.5, obstacle_margin=0.5, people_margin=0.05, smooth_weight=0.05,
     person_radius=None, sigmas=None, goal_field=True, field_resolution=0.1)``; ``accel`` ``(a_v, a_w)`` (m/s^2, rad/s^2) or None (the
     whole box each step: the world limits no acceleration); ``person_radius`` None: the scenario's
     ``crowd.radius``; ``sigmas`` the comfort Gaussian's (default Vega's)."""
 
     def __init__(self, predictor, *, horizon: float = 1.6, v_samples: int = 9, w_samples: int = 21,
-                 accel=None, goal_weight: float = 1.0, heading_weight: float = 0.3, comfort_weight: float = 4.0,
+                 accel=None, goal_weight: float = 1.0, heading_weight: float = 0.3, comfort_weight: float = 2.0,
                  comfort_agg: str = "max", obstacle_weight: float = 0.5, obstacle_margin: float = 0.5,
                  people_margin: float = 0.05, smooth_weight: float = 0.05, person_radius: float | None = None,
                  sigmas: dict | None = None, goal_field: bool = True, field_resolution: float = 0.1):
