@@ -4,7 +4,8 @@ visible pedestrians only (the observation's ``pedestrians_visible`` slots).
 Three predictors, the intent-aware planner and its two ablations:
 
 - ``IntentPredictor(model)``: one ``IntentModel.predict`` call for all visible pedestrians with
-  ``observation["gaits"]`` (N slots, window, 16, 3) in the robot's frame; future paths from the
+  ``observation["gaits"]`` (N slots, window, 16, 3) in the robot's frame (and ``gaits_mask`` if
+  the observation has one); future paths from the
   artifact's ``future_xy``, ``C_i = comfort_multiplier(emotion_probs, view_group_probs)``, heading
   from the predicted motion (``comfort.heading_from_motion``);
 - ``IntentPredictor(model, uniform=True)``: the same predictions, but ``C_i`` with the emotion left
@@ -87,7 +88,8 @@ class IntentPredictor:
             raise KeyError("IntentPredictor needs observation['gaits'] (N, window, 16, 3): the scenario has no "
                            "body model (use ConstantVelocityPredictor there)")
         gaits = np.asarray(observation["gaits"], dtype=np.float32)[idx]
-        pred = self.model.predict(gaits)
+        mask = observation.get("gaits_mask")             # (N, window, 16) True where observed, if given
+        pred = self.model.predict(gaits) if mask is None else self.model.predict(gaits, np.asarray(mask, bool)[idx])
         # the tracker's present position anchors the predicted path (robust to the root's offset
         # from the tracked centre); velocity from the tracked window, for still predictions
         windows = np.asarray(observation["pedestrians"], dtype=float)[idx]
