@@ -237,3 +237,14 @@ def test_the_planners_comfort_cost_is_the_comfort_spaces_gaussian():
     np.testing.assert_allclose(comfort, want, rtol=1e-10)
     d = length(p[:, :, None] - q.transpose(1, 0, 2)[None]).min(axis=(1, 2))
     np.testing.assert_allclose(clearance, d - 0.3 - 0.25)
+
+
+def test_the_dynamic_window_keeps_samples_within_reach_of_the_last_command():
+    env = SocialNavEnv("empty", **STRAIGHT)
+    planner = cv_planner(accel=(1.0, 2.0))
+    obs, info = env.reset(seed=0)
+    planner.reset(env)
+    first = planner.act(obs, info)
+    assert first[0] == pytest.approx(0.1) and abs(first[1]) <= 0.2 + 1e-9      # from rest: 1 m/s^2 x 0.1 s
+    u = planner.controls()
+    assert (np.abs(u - first) <= [0.1 + 1e-6, 0.2 + 1e-6]).all() and (u[:, 0] >= 0).all()

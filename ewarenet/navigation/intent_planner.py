@@ -13,8 +13,8 @@ in the robot's frame, and pick the feasible sample of least cost
 
 with ``D`` the path length to the goal around the static obstacles (``goal_field.GoalField``, built
 once per goal; the straight distance in a world without obstacles or with ``goal_field=False``) and
-its descent the "way", ``g_i`` pedestrian i's comfort-space Gaussian (``comfort.py``, the spec's asymmetric form, its
-``C_i`` and heading from the predictor) placed on its *predicted* position ``q_i(t)`` at the rollout's
+its descent the "way", ``g_i`` pedestrian i's comfort-space Gaussian (``comfort.py``, the spec's
+asymmetric form, its ``C_i`` and heading from the predictor) placed on its *predicted* position ``q_i(t)`` at the rollout's
 time ``t`` (the forecast interpolated linearly; past its horizon continued at its last step's
 velocity). Infeasible: the robot's disc within ``robot.radius`` of an obstacle edge, or within
 ``robot.radius + person_radius + people_margin`` of a predicted person, at any rollout step (with
