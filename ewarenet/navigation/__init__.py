@@ -12,7 +12,10 @@ datamodules, export, embedding, synthetic). ``tests/test_navigation_imports.py``
 - ``body``: full-body pedestrians, a gait library's walking cycles carried along the crowd's paths
   (the world's ``gaits`` observation, scenario key ``body``);
 - ``intent``: ``intent.pt`` / ``.onnx`` in the loop, batched; the constant-velocity predictor;
-- ``planners``: the planner interface (``reset``, ``act``) and the go-to-goal baseline.
+- ``planners``: the planner interface (``reset``, ``act``) and the go-to-goal baseline;
+- ``intent_planner``: the intent-aware sampling planner (comfort spaces on predicted futures) and
+  its variants ``intent`` / ``intent_uniform`` / ``constant_velocity``, with ``predictors`` (what it
+  foresees people with) and ``goal_field`` (the static map's path length to the goal).
 """
 
 ENV_ID = "ewarenet/SocialNav-v0"
