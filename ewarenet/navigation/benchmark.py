@@ -90,7 +90,7 @@ def _snapshot(planner, obs: dict, info: dict) -> dict:
     planner's forecast (robot frame, if it keeps one) with the observed gaits."""
     snap = {"robot_xy": info["robot_xy"], "heading": info["robot_heading"], "emotion": info["emotion"],
             "comfort_radius": info["comfort_radius"]}
-    forecast = getattr(planner, "forecast", None)
+    forecast = (getattr(planner, "last", None) or {}).get("forecast")
     if forecast is not None:
         snap["forecast"] = forecast
     return snap

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ewarenet.contract import CANONICAL_PARENTS
 from ewarenet.navigation.comfort import EMOTIONS, VEGA_SIGMAS, comfort_map
 
 LEVEL = 0.3                       # metres: the drawn level of the comfort Gaussian
@@ -71,6 +72,16 @@ def _forecast_world(snap: dict):
             np.asarray(f.C))
 
 
+def _bodies_world(snap: dict):
+    """The forecast's last predicted poses on the ground plane, world frame: (N, 16, 2) or None."""
+    f = snap.get("forecast")
+    g = getattr(f, "gaits", None)
+    if g is None or not len(g):
+        return None
+    plane = np.stack([g[:, -1, :, 0], -g[:, -1, :, 2]], axis=-1)         # gait axes -> robot frame (x, -z)
+    return to_world(plane, snap["robot_xy"], snap["heading"])
+
+
 def _draw_state(ax, trace: dict, k: int, tail: int | None = None) -> None:
     """People, their comfort spaces and forecasts, and the robot at step ``k`` of ``trace``."""
     ep, snap = trace["episode"], trace["steps"][min(k, len(trace["steps"]) - 1)]
@@ -84,8 +95,13 @@ def _draw_state(ax, trace: dict, k: int, tail: int | None = None) -> None:
     fc = _forecast_world(snap)
     if fc is not None:
         present, future, heading, mult = fc
+        bodies = _bodies_world(snap)
         for i in range(len(present)):
             ax.plot(future[i, :, 0], future[i, :, 1], color="gold", lw=1.2, zorder=4)
+            if bodies is not None:              # the predicted gait, seen from above, at its last frame
+                for a, b in enumerate(CANONICAL_PARENTS):
+                    if b >= 0:
+                        ax.plot(bodies[i, [a, b], 0], bodies[i, [a, b], 1], color="goldenrod", lw=0.7, zorder=4)
             outline = comfort_outline(present[i], heading[i], mult[i])
             if outline is not None:
                 ax.fill(outline[:, 0], outline[:, 1], color="tab:blue", alpha=0.15, zorder=3)

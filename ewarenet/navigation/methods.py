@@ -22,6 +22,7 @@ PLANNER_DIR = Path(__file__).resolve().parents[2] / "conf" / "navigation" / "pla
 # kind -> "module:class"; the class takes the spec's params as keyword arguments
 KINDS = {
     "go_to_goal": "ewarenet.navigation.planners:GoToGoal",
+    "intent_aware": "ewarenet.navigation.intent_planner:IntentPlanner",
 }
 PREDICTORS = ("intent", "intent_uniform", "constant_velocity")
 _KEYS = {"kind", "predictor", "params", "label"}
@@ -71,8 +72,8 @@ def build(spec: dict, intent_model=None, scenario=None):
 def _predictor(spec: dict, intent_model, scenario):
     from ewarenet.navigation import predictors
     kind = spec["predictor"]
-    if kind == "constant_velocity":
-        return predictors.ConstantVelocityPredictor(dt=scenario.dt)
+    if kind == "constant_velocity":                 # 2 s ahead at the world's rate, emotion-free C_i
+        return predictors.ConstantVelocityPredictor(steps=round(2.0 / scenario.dt), step_dt=scenario.dt, dt=scenario.dt)
     if intent_model is None:
         raise ValueError(f"method {spec['name']} reads intent.pt: give the benchmark an artifact")
     return predictors.IntentPredictor(intent_model, uniform=kind == "intent_uniform")

@@ -37,13 +37,16 @@ UNIFORM_EMOTION = np.full(len(EMOTIONS), 1.0 / len(EMOTIONS))
 class Forecast:
     """N visible pedestrians in the robot's frame: ``present`` (N, 2), ``future`` (N, K, 2) at
     ``dt`` s per step (step k at ``(k + 1) dt`` after now), ``heading`` (N,) radians, ``C`` (N,)
-    comfort multipliers (metres), ``index`` (N,) their observation slots."""
+    comfort multipliers (metres), ``index`` (N,) their observation slots; ``gaits`` (N, K, 16, 3)
+    the predicted full bodies (robot frame, gait axes, anchored as ``future``) where the predictor
+    has them (pictures draw them), else None."""
     present: np.ndarray
     future: np.ndarray
     dt: float
     heading: np.ndarray
     C: np.ndarray
     index: np.ndarray
+    gaits: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.present)
@@ -94,12 +97,14 @@ class IntentPredictor:
         # from the tracked centre); velocity from the tracked window, for still predictions
         windows = np.asarray(observation["pedestrians"], dtype=float)[idx]
         present = windows[:, -1]
-        future = pred.future_xy + (present - gait_to_plane(gaits[:, -1, 0].astype(float)))[:, None]
+        shift = present - gait_to_plane(gaits[:, -1, 0].astype(float))
+        future = pred.future_xy + shift[:, None]
         velocity = _window_velocity(windows, self.dt_world) if self.dt_world and windows.shape[1] > 1 else None
         heading = heading_from_motion(present, future, velocity, _towards_robot(present))
         emotion = np.broadcast_to(UNIFORM_EMOTION, pred.emotion_probs.shape) if self.uniform else pred.emotion_probs
         C = comfort_multiplier(emotion, pred.view_group_probs)
-        return Forecast(present, future, pred.dt, heading, C, idx)
+        bodies = pred.future + np.stack([shift[:, 0], np.zeros(len(idx)), -shift[:, 1]], axis=1)[:, None, None]
+        return Forecast(present, future, pred.dt, heading, C, idx, bodies)
 
 
 class ConstantVelocityPredictor:
