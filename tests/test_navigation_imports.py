@@ -11,8 +11,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "ewarenet" / "navigation"
 NAV_FORBIDDEN = (*FORBIDDEN, "ewarenet.synthetic")
 # what a navigation module may import: the standard library, numpy, gymnasium, PyYAML (the
-# scenario files), the consumer contract and itself; torch / onnxruntime only inside the contract's loader
-ALLOWED = ("numpy", "gymnasium", "yaml", "ewarenet.contract", "ewarenet.navigation")
+# scenario files), OMPL (the sampling planners, lazily), the consumer contract and itself; torch / onnxruntime only inside the contract's loader
+ALLOWED = ("numpy", "gymnasium", "yaml", "ompl", "ewarenet.contract", "ewarenet.navigation")
 
 USE_NAVIGATION = r"""
 import json, pkgutil, importlib, sys

@@ -8,9 +8,12 @@ and the people only as its sensors see them (the observation: lidar scans, each 
 pedestrian's window in the robot's frame, their gaits). ``info``'s ground truth about people
 (``people_xy``, ``emotion``, ``comfort_radius``) is for the metrics, never for planning.
 
-Only the baseline lives here yet: ``GoToGoal`` turns towards the goal and drives at full speed
-once roughly facing it, blind to people and obstacles (the sanity check: it must arrive in an
-empty world; anything cleverer must beat it in a crowd).
+The baseline lives here: ``GoToGoal`` turns towards the goal and drives at full speed once
+roughly facing it, blind to people and obstacles (the sanity check: it must arrive in an empty
+world; anything cleverer must beat it in a crowd). The others: ``sampling_based.RRTPlanner`` and
+``PRMPlanner`` (OMPL, replanning around the people seen, followed by ``pursuit.PurePursuit``) and
+``reactive.SocialForceRobot``. ``observed_people`` is the one place the people seen are turned
+into world coordinates.
 """
 from __future__ import annotations
 
@@ -41,6 +44,18 @@ class GoToGoal:
         v = self.v_max * max(0.0, np.cos(bearing))
         w = float(np.clip(self.gain * bearing, -self.w_max, self.w_max))
         return np.array([v, w], dtype=np.float32)
+
+
+def observed_people(observation: dict, info: dict) -> np.ndarray:
+    """(k, history, 2) world positions of the pedestrians visible now, each one's observed window
+    (oldest first): the observation's robot-frame windows (x ahead, y left) rotated by the robot's
+    heading and moved to its position. ``[:, -1]`` is where they are now."""
+    seen = np.asarray(observation["pedestrians_visible"]).astype(bool)
+    rel = np.asarray(observation["pedestrians"], dtype=float)[seen]
+    h = float(info["robot_heading"])
+    c, s = np.cos(h), np.sin(h)
+    x, y = np.asarray(info["robot_xy"], dtype=float)
+    return np.stack([x + c * rel[..., 0] - s * rel[..., 1], y + s * rel[..., 0] + c * rel[..., 1]], axis=-1)
 
 
 def run_episode(env, planner: Planner, seed: int | None = None):
