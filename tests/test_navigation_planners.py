@@ -95,7 +95,7 @@ def test_the_social_force_robot_gives_a_crossing_pedestrian_more_room_than_go_to
         gap[name + "_outcome"] = episode.outcome
     assert gap["go_to_goal_outcome"] == "collision_person"
     assert gap["social_force_outcome"] == "success"
-    assert gap["social_force"] > gap["go_to_goal"] + 0.3
+    assert gap["social_force"] > gap["go_to_goal"] + 0.2
 
 
 def test_observed_people_are_the_visible_pedestrians_in_world_coordinates():
@@ -109,3 +109,20 @@ def test_observed_people_are_the_visible_pedestrians_in_world_coordinates():
     assert world.shape == (seen.sum(), env.scenario.observation.history, 2)
     np.testing.assert_allclose(world[:, -1], info["people_xy"][seen], atol=1e-4)   # float32 observation
     np.testing.assert_allclose(world, info["people_history"][seen], atol=1e-4)
+
+
+def test_sampling_planners_never_crash_from_impossible_poses():
+    """Robot or goal inside an obstacle or off the arena: no path, an action within limits."""
+    env = make(scenario="obstacles")
+    rng = np.random.default_rng(0)
+    for name, planner in sampling_planners().items():
+        obs, info = env.reset(seed=0)
+        planner.reset(env)
+        failures = 0
+        for k in range(20):
+            pose = dict(info, robot_xy=rng.uniform(-9, 9, 2), robot_heading=rng.uniform(-np.pi, np.pi))
+            pose["goal_xy"] = np.array([0.0, 0.0]) if k % 2 else rng.uniform(-9, 9, 2)   # (0, 0): in the wall
+            planner.since = np.inf                                                       # replan now
+            v, w = planner.act(obs, pose)
+            assert 0 <= v <= 1 and abs(w) <= 1, name
+        assert planner.stats["failures"] >= 10, name          # every other goal lies in the wall

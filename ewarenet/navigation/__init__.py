@@ -10,7 +10,9 @@ datamodules, export, embedding, synthetic). ``tests/test_navigation_imports.py``
 - ``world``: the gymnasium.Env ``ewarenet/SocialNav-v0`` (``scenario``, ``crowd``, ``lidar``,
   ``geometry`` beneath it); scenarios are ``conf/navigation/scenario/*.yaml``;
 - ``intent``: ``intent.pt`` / ``.onnx`` in the loop, batched; the constant-velocity predictor;
-- ``planners``: the planner interface (``reset``, ``act``) and the go-to-goal baseline.
+- ``planners``: the planner interface (``reset``, ``act``) and the go-to-goal baseline;
+  ``sampling_based`` (RRT, PRM through OMPL, imported lazily: ``pip install '.[nav]'``) with
+  ``pursuit`` (pure pursuit), and ``reactive`` (the social-force robot).
 """
 
 ENV_ID = "ewarenet/SocialNav-v0"

@@ -40,6 +40,7 @@ import contextlib
 import functools
 import heapq
 import math
+import time
 
 import numpy as np
 
@@ -179,18 +180,24 @@ def resample(path: np.ndarray, step: float) -> np.ndarray:
 
 
 class _Replanning:
-    """What RRT and PRM share: the OMPL space, replanning schedule, simplification, pursuit."""
+    """What RRT and PRM share: the OMPL space, replanning schedule, simplification, pursuit.
 
-    def __init__(self, replan_every: float = 0.5, time_budget: float = 0.05, margin: float = 0.15,
-                 lookahead: float = 0.6, horizon: float = 3.0, check_step: float = 0.05,
-                 resolution: float = 0.05, sweep: float = 1.0, simplify: bool = True, seed: int = 0):
-        for key, value in (("replan_every", replan_every), ("time_budget", time_budget), ("lookahead", lookahead),
+    Keywords: ``replan_every`` (s between periodic replans), ``margin`` (m kept beyond touching,
+    from obstacles and people), ``lookahead`` (m, pure pursuit's), ``horizon`` (m of path re-checked
+    every step), ``check_step`` (m between checked points along a motion), ``resolution`` (m, the
+    clearance grid's cell), ``sweep`` (s a person's disc is swept along its velocity; 0: as it
+    stands), ``simplify`` (string pulling on or off), ``seed`` (mixed with the episode's)."""
+
+    def __init__(self, replan_every: float = 0.5, margin: float = 0.15, lookahead: float = 0.6,
+                 horizon: float = 3.0, check_step: float = 0.05, resolution: float = 0.05,
+                 sweep: float = 0.0, simplify: bool = True, seed: int = 0):
+        for key, value in (("replan_every", replan_every), ("lookahead", lookahead),
                            ("horizon", horizon), ("check_step", check_step), ("resolution", resolution)):
             if not value > 0:
                 raise ValueError(f"{type(self).__name__}: {key} must be positive, got {value!r}")
         if margin < 0 or sweep < 0:
             raise ValueError(f"{type(self).__name__}: margin and sweep must be >= 0, got {margin!r}, {sweep!r}")
-        self.replan_every, self.time_budget, self.margin = replan_every, time_budget, margin
+        self.replan_every, self.margin = replan_every, margin
         self.lookahead, self.horizon, self.check_step = lookahead, horizon, check_step
         self.resolution, self.sweep, self.simplify, self.seed = resolution, sweep, simplify, seed
         self.path = None
@@ -303,8 +310,6 @@ class _Replanning:
         return self.pursuit.act(xy, float(info["robot_heading"]))
 
     def _timed_plan(self, start, goal):
-        import time
-
         t = time.perf_counter()
         try:
             path = self._plan(start, goal)
@@ -324,13 +329,21 @@ def _points(path) -> np.ndarray:
 
 
 class RRTPlanner(_Replanning):
-    """OMPL's RRT (LaValle 1998) replanned from scratch; ``range`` (m, the tree's step; None: OMPL's
+    """OMPL's RRT (LaValle 1998) replanned from scratch within ``time_budget`` seconds (a solve
+    that finds no path by then counts as failed); ``range`` (m, the tree's step; None: OMPL's
     default, a fifth of the space's extent) and ``goal_bias`` (share of samples drawn at the goal)
-    are RRT's two knobs. Other keywords: ``_Replanning``'s (see the module docstring)."""
+    are RRT's two knobs. Other keywords: ``_Replanning``'s.
 
-    def __init__(self, range: float | None = 1.5, goal_bias: float = 0.05, **kw):
+    The budget: solves that succeed took ~1-4 ms here, so 0.02 s cuts none of them on crossing or
+    obstacles (the same trajectories as at 0.05 s) and bounds what a hopeless replan costs (a
+    blocked corridor: 3.7 ms a step at 0.02 s, 8.5 at 0.05 s)."""
+
+    def __init__(self, time_budget: float = 0.02, range: float | None = 1.5, goal_bias: float = 0.05, **kw):
         super().__init__(**kw)
-        self.range, self.goal_bias = range, goal_bias
+        if not time_budget > 0 or (range is not None and not range > 0) or not 0 <= goal_bias <= 1:
+            raise ValueError(f"RRTPlanner: time_budget must be positive, range positive or None, goal_bias "
+                             f"in [0, 1]; got {time_budget!r}, {range!r}, {goal_bias!r}")
+        self.time_budget, self.range, self.goal_bias = time_budget, range, goal_bias
 
     def _episode(self) -> None:
         _, geometric, _ = self._ompl
