@@ -53,12 +53,13 @@ def test_rrt_and_prm_go_round_the_wall_go_to_goal_drives_into():
         assert planner.stats["plans"] >= 2 and planner.stats["failures"] == 0, name
 
 
-def test_a_seeded_rrt_episode_repeats():
-    planner = sampling_planners()["rrt"]
-    env = make(**WALL)
-    a, _ = run_episode(env, planner, seed=5)
-    b, _ = run_episode(env, planner, seed=5)
-    np.testing.assert_array_equal(a.robot_xy, b.robot_xy)
+def test_seeded_rrt_and_prm_episodes_repeat():
+    env = make(scenario="crossing")
+    for name, planner in sampling_planners().items():
+        a, _ = run_episode(env, planner, seed=5)
+        b, _ = run_episode(env, planner, seed=5)
+        np.testing.assert_array_equal(a.robot_xy, b.robot_xy, err_msg=name)
+        assert planner.stats["plans"] > 5, name                      # replanned around the people on the way
 
 
 def test_sampling_planners_reject_bad_settings():
