@@ -8,8 +8,9 @@ velocity ``u* = u + F dt`` (at most ``v_max``), and
 
     err = angle(u*) - heading,   w = clip(gain * err, +-w_max),   v = clip(|u*| cos(err), 0, v_max).
 
-Its parameters (``SocialForce``'s, defaults ``ROBOT_FORCE``) are keywords. Reactive only: it stalls in front of a wall
-square across its way (a local minimum of the field), which is what the planners are for.
+Its parameters (``SocialForce``'s, defaults ``ROBOT_FORCE``) are keywords. Reactive only: it
+stalls in front of a wall square across its way (a local minimum of the field), which is what the
+planners are for.
 
 Why social force and not ORCA (pyrvo, navground): the crowd is social force already (``crowd.py``
 says why: vectorised, no compiled dependency), so this robot costs a few array operations and adds
@@ -25,8 +26,8 @@ from ewarenet.navigation.crowd import Crowd, SocialForce
 from ewarenet.navigation.planners import observed_people
 
 # the pedestrians' terms, with a quicker relaxation (tau 0.4 s, theirs 0.5 s); a longer range B
-# (0.5 m) kept more room but froze the robot in the corridor with 10 people (4 of 4 seeds timed out,
-# 0 of 4 at B = 0.3)
+# (0.5 m) kept more room but froze the robot in the corridor with 10 people (seeds 0-3, tau 0.4:
+# 4 timeouts at B = 0.5, 1 at B = 0.3)
 ROBOT_FORCE = SocialForce(tau=0.4, A=10.0, B=0.3, anisotropy=0.35, A_obstacle=10.0, B_obstacle=0.2)
 
 
