@@ -13,9 +13,15 @@ datamodules, export, embedding, synthetic). ``tests/test_navigation_imports.py``
   (the world's ``gaits`` observation, scenario key ``body``);
 - ``intent``: ``intent.pt`` / ``.onnx`` in the loop, batched; the constant-velocity predictor;
 - ``planners``: the planner interface (``reset``, ``act``) and the go-to-goal baseline;
+  ``sampling_based`` (RRT, PRM through OMPL, imported lazily: ``pip install '.[nav]'``) with
+  ``pursuit`` (pure pursuit), and ``reactive`` (the social-force robot).
 - ``intent_planner``: the intent-aware sampling planner (comfort spaces on predicted futures) and
   its variants ``intent`` / ``intent_uniform`` / ``constant_velocity``, with ``predictors`` (what it
-  foresees people with) and ``goal_field`` (the static map's path length to the goal).
+  foresees people with) and ``goal_field`` (the static map's path length to the goal);
+- ``benchmark``: the navigation table (``python -m ewarenet.navigation.benchmark``; Hydra only in its
+  ``main``), with ``methods`` (``conf/navigation/planner/*.yaml`` -> planners), ``table`` (the
+  markdown / csv) and ``figures`` (trajectories, the GIF, the comfort heat-map);
+- ``replay``: real ETH / UCY crowds replayed at the control rate (scenario key ``crowd.replay``).
 """
 
 ENV_ID = "ewarenet/SocialNav-v0"

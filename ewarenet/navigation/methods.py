@@ -23,6 +23,9 @@ PLANNER_DIR = Path(__file__).resolve().parents[2] / "conf" / "navigation" / "pla
 KINDS = {
     "go_to_goal": "ewarenet.navigation.planners:GoToGoal",
     "intent_aware": "ewarenet.navigation.intent_planner:IntentPlanner",
+    "social_force": "ewarenet.navigation.reactive:SocialForceRobot",
+    "rrt": "ewarenet.navigation.sampling_based:RRTPlanner",
+    "prm": "ewarenet.navigation.sampling_based:PRMPlanner",
 }
 PREDICTORS = ("intent", "intent_uniform", "constant_velocity")
 _KEYS = {"kind", "predictor", "params", "label"}
