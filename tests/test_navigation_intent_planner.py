@@ -169,6 +169,9 @@ def test_intent_predictor_calls_the_model_once_for_the_visible_and_the_uniform_a
     predictor.dt_world = 0.1
     f = predictor.predict(obs)
     assert model.calls == 1 and len(model.seen) == 2 and f.index.tolist() == [0, 2]
+    assert f.gaits.shape == (2, 4, 16, 3)                               # predicted bodies, anchored like the paths
+    np.testing.assert_allclose(f.gaits[..., [0, 2]], np.broadcast_to([-0.1, 0.0], (2, 4, 16, 2)), atol=1e-6)  # the fake's
+    # bodies sit at the origin; moved by the tracked-minus-root shift (-0.1 m in x) as the paths are
     # the path is anchored at the tracked position (the root's 0.1 m offset removed)
     present = obs["pedestrians"][[0, 2], -1]
     np.testing.assert_allclose(f.present, present)
@@ -248,3 +251,20 @@ def test_the_dynamic_window_keeps_samples_within_reach_of_the_last_command():
     assert first[0] == pytest.approx(0.1) and abs(first[1]) <= 0.2 + 1e-9      # from rest: 1 m/s^2 x 0.1 s
     u = planner.controls()
     assert (np.abs(u - first) <= [0.1 + 1e-6, 0.2 + 1e-6]).all() and (u[:, 0] >= 0).all()
+
+
+def test_the_cv_paths_ablation_keeps_the_models_comfort_and_continues_the_observed_motion():
+    obs = straight_observation()
+    obs["gaits"] = gaits_for(obs["pedestrians"])
+    model = FakeIntentModel()
+    predictor = IntentPredictor(model, paths="constant_velocity")
+    predictor.dt_world = 0.1
+    f = predictor.predict(obs)
+    assert model.calls == 1 and f.gaits is None and f.future.shape == (2, model.T_pred, 2)
+    np.testing.assert_allclose(f.C, 1.1271)                             # the model's emotion (sad), facing
+    last = obs["pedestrians"][0, -1]
+    ahead = np.arange(1, model.T_pred + 1)[:, None] / 30 * [1.0, 0.5]   # (1, 0.5) m/s at the model's 30 fps
+    np.testing.assert_allclose(f.future[0], last + ahead, atol=1e-5)    # not the model's +x path
+    np.testing.assert_allclose(f.future[1], np.tile([3.0, 2.0], (model.T_pred, 1)), atol=1e-6)   # standing
+    with pytest.raises(ValueError, match="paths must be"):
+        IntentPredictor(model, paths="teleport")

@@ -3,7 +3,7 @@
 A method file is plain YAML (like the scenarios):
 
     kind: intent_aware           # which planner class (KINDS below)
-    predictor: intent            # intent_aware only: intent | intent_uniform | constant_velocity
+    predictor: intent            # intent_aware only: intent | intent_uniform | intent_cv_paths | constant_velocity
     params: {horizon: 2.0}       # the class's keyword arguments
     label: "..."                 # optional: what the table says about it
 
@@ -27,7 +27,7 @@ KINDS = {
     "rrt": "ewarenet.navigation.sampling_based:RRTPlanner",
     "prm": "ewarenet.navigation.sampling_based:PRMPlanner",
 }
-PREDICTORS = ("intent", "intent_uniform", "constant_velocity")
+PREDICTORS = ("intent", "intent_uniform", "intent_cv_paths", "constant_velocity")
 _KEYS = {"kind", "predictor", "params", "label"}
 
 
@@ -58,7 +58,7 @@ def load_method(name: str, overrides: dict | None = None) -> dict:
 
 
 def needs_intent(spec: dict) -> bool:
-    return spec.get("predictor") in ("intent", "intent_uniform")
+    return spec.get("predictor") in ("intent", "intent_uniform", "intent_cv_paths")
 
 
 def build(spec: dict, intent_model=None, scenario=None):
@@ -79,4 +79,5 @@ def _predictor(spec: dict, intent_model, scenario):
         return predictors.ConstantVelocityPredictor(steps=round(2.0 / scenario.dt), step_dt=scenario.dt, dt=scenario.dt)
     if intent_model is None:
         raise ValueError(f"method {spec['name']} reads intent.pt: give the benchmark an artifact")
-    return predictors.IntentPredictor(intent_model, uniform=kind == "intent_uniform")
+    return predictors.IntentPredictor(intent_model, uniform=kind == "intent_uniform",
+                                      paths="constant_velocity" if kind == "intent_cv_paths" else "intent")

@@ -73,11 +73,16 @@ def _towards_robot(present) -> np.ndarray:
 
 
 class IntentPredictor:
-    """``IntentPredictor(model, uniform=False)``: ``model`` an ``intent.IntentModel`` (its ``window``
-    and ``fps`` are the observation's gait windows'); ``uniform`` drops the emotion from ``C_i``."""
+    """``IntentPredictor(model, uniform=False, paths="intent")``: ``model`` an ``intent.IntentModel``
+    (its ``window`` and ``fps`` are the observation's gait windows'); ``uniform`` drops the emotion
+    from ``C_i``; ``paths="constant_velocity"`` keeps the model's ``C_i`` (emotion and view group) but
+    continues the observed windows at their mean velocity over the model's horizon instead of using
+    its predicted paths (the ablation that isolates what the predicted motion adds)."""
 
-    def __init__(self, model, uniform: bool = False):
-        self.model, self.uniform = model, bool(uniform)
+    def __init__(self, model, uniform: bool = False, paths: str = "intent"):
+        if paths not in ("intent", "constant_velocity"):
+            raise ValueError(f"IntentPredictor: paths must be 'intent' or 'constant_velocity', got {paths!r}")
+        self.model, self.uniform, self.paths = model, bool(uniform), paths
         self.dt_world = None
 
     def reset(self, env) -> None:
@@ -99,11 +104,15 @@ class IntentPredictor:
         present = windows[:, -1]
         shift = present - gait_to_plane(gaits[:, -1, 0].astype(float))
         future = pred.future_xy + shift[:, None]
+        bodies = pred.future + np.stack([shift[:, 0], np.zeros(len(idx)), -shift[:, 1]], axis=1)[:, None, None]
+        if self.paths == "constant_velocity":
+            if not self.dt_world:
+                raise RuntimeError("IntentPredictor(paths='constant_velocity'): call reset(env) first (the windows' dt)")
+            future, bodies = constant_velocity(windows, self.dt_world, future.shape[1], pred.dt), None
         velocity = _window_velocity(windows, self.dt_world) if self.dt_world and windows.shape[1] > 1 else None
         heading = heading_from_motion(present, future, velocity, _towards_robot(present))
         emotion = np.broadcast_to(UNIFORM_EMOTION, pred.emotion_probs.shape) if self.uniform else pred.emotion_probs
         C = comfort_multiplier(emotion, pred.view_group_probs)
-        bodies = pred.future + np.stack([shift[:, 0], np.zeros(len(idx)), -shift[:, 1]], axis=1)[:, None, None]
         return Forecast(present, future, pred.dt, heading, C, idx, bodies)
 
 

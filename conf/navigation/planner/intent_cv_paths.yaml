@@ -1,0 +1,5 @@
+# Ablation: intent.pt's C_i (emotion and view group) but the paths continued at constant velocity
+# over the model's horizon instead of intent.pt's predicted ones. What the predicted motion adds.
+kind: intent_aware
+predictor: intent_cv_paths
+params: {horizon: 1.6, comfort_weight: 2.0}
