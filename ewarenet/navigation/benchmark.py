@@ -160,12 +160,27 @@ def run(cfg: dict, out_dir: Path) -> dict:
 
 
 def _map(fn, jobs: list[dict], workers: int) -> list[dict]:
+    """``fn`` over ``jobs`` in ``workers`` processes, in the jobs' order; logs each job as it ends."""
+    def done(k, res):
+        ok = np.mean([r["success"] for r in res["rows"]])
+        wall = sum(r["wall_s"] for r in res["rows"])
+        log.info("[%d/%d] %s / %s: success %.0f %% over %d episodes (%.1f s)", k, len(jobs), res["scenario"],
+                 res["method"], 100 * ok, len(res["rows"]), wall)
+        return res
     if workers <= 1 or len(jobs) <= 1:
-        return [fn(j) for j in jobs]
-    # forkserver/spawn: a fresh interpreter per worker, so torch's thread count is set before it loads
+        return [done(k + 1, fn(j)) for k, j in enumerate(jobs)]
+    # spawn: a fresh interpreter per worker, so torch's thread count is set before it loads
     ctx = multiprocessing.get_context("spawn")
     with ctx.Pool(min(workers, len(jobs))) as pool:
-        return pool.map(fn, jobs, chunksize=1)
+        out = {}
+        for k, (i, res) in enumerate(pool.imap_unordered(_indexed, [(i, fn, j) for i, j in enumerate(jobs)])):
+            out[i] = done(k + 1, res)
+    return [out[i] for i in range(len(jobs))]
+
+
+def _indexed(args):
+    i, fn, job = args
+    return i, fn(job)
 
 
 def _write_episodes(path: Path, rows: list[dict]) -> None:
