@@ -84,6 +84,22 @@ def clearance_grid(bounds: tuple, obstacles: tuple, resolution: float) -> np.nda
     return out.reshape(nx, ny)
 
 
+
+def _plane_space(base, bounds, validity, check_step: float):
+    """OMPL's R^2 over ``bounds`` (x0, y0, x1, y1) with ``validity`` as its state checker, checked
+    every ``check_step`` metres along motions: ``(state space, space information)``, set up."""
+    rv = base.RealVectorStateSpace(2)
+    b = base.RealVectorBounds(2)
+    for k, (lo, hi) in enumerate(((bounds[0], bounds[2]), (bounds[1], bounds[3]))):
+        b.setLow(k, lo)
+        b.setHigh(k, hi)
+    rv.setBounds(b)
+    si = base.SpaceInformation(rv)
+    si.setStateValidityChecker(validity)
+    si.setStateValidityCheckingResolution(check_step / rv.getMaximumExtent())
+    si.setup()
+    return rv, si
+
 class FreeSpace:
     """Where the robot's centre may be: inside ``bounds``, ``need = radius + margin`` clear of the
     static obstacles, outside every pedestrian disc. Called with one OMPL state (the validity
@@ -219,17 +235,7 @@ class _Replanning:
         with _quiet(util):
             self._static(s, bounds)                     # PRM's roadmap: seeded on its own
             util.RNG.setSeed(seed % (2**31 - 1) + 1)
-            rv = base.RealVectorStateSpace(2)
-            b = base.RealVectorBounds(2)
-            for k, (lo, hi) in enumerate(((bounds[0], bounds[2]), (bounds[1], bounds[3]))):
-                b.setLow(k, lo)
-                b.setHigh(k, hi)
-            rv.setBounds(b)
-            si = base.SpaceInformation(rv)
-            si.setStateValidityChecker(self.space)
-            si.setStateValidityCheckingResolution(self.check_step / rv.getMaximumExtent())
-            si.setup()
-            self.rv, self.si = rv, si
+            self.rv, self.si = _plane_space(base, bounds, self.space, self.check_step)
             self._episode()
         self.path, self.since = None, math.inf
         self.stats = {"plans": 0, "failures": 0, "plan_seconds": 0.0}
@@ -390,16 +396,7 @@ class PRMPlanner(_Replanning):
     def _build_roadmap(self, bounds):
         base, geometric, util = self._ompl
         util.RNG.setSeed(self.seed % (2**31 - 1) + 1)
-        rv = base.RealVectorStateSpace(2)
-        b = base.RealVectorBounds(2)
-        for k, (lo, hi) in enumerate(((bounds[0], bounds[2]), (bounds[1], bounds[3]))):
-            b.setLow(k, lo)
-            b.setHigh(k, hi)
-        rv.setBounds(b)
-        si = base.SpaceInformation(rv)
-        si.setStateValidityChecker(self.space)             # no people yet: the static map only
-        si.setStateValidityCheckingResolution(self.check_step / rv.getMaximumExtent())
-        si.setup()
+        _, si = _plane_space(base, bounds, self.space, self.check_step)     # no people yet: the static map only
         prm = geometric.PRM(si)
         prm.setProblemDefinition(base.ProblemDefinition(si))
         prm.setup()
