@@ -35,7 +35,7 @@ def hand_gait(frames=120, heading_deg=30.0, speed=SPEED, period=PERIOD, fps=FPS)
     root = (speed * t / fps)[:, None] * d
     ground = root[:, None] + fwd[..., :1] * d + fwd[..., 1:] * left
     y = heights[None] + 0.02 * np.cos(4 * np.pi * t / period)[:, None]
-    return np.stack([ground[..., 0], y, -ground[..., 1]], axis=-1).astype(np.float32)
+    return np.stack([ground[..., 1], y, ground[..., 0]], axis=-1).astype(np.float32)    # camera axes: x = Y, z = X
 
 
 def write_library(path, gaits, emotion=None, **extra):
@@ -58,7 +58,7 @@ def ground_facing(frames) -> np.ndarray:
     return np.arctan2(-g[..., 0], g[..., 1])
 
 
-def test_a_cycle_has_the_gaits_period_and_stride_and_walks_along_x():
+def test_a_cycle_has_the_gaits_period_and_stride_and_walks_forward():
     gait = hand_gait()
     assert gait_period(gait, FPS) == pytest.approx(PERIOD, abs=0.3)
     cycle, stride, period = extract_cycle(gait, FPS)
@@ -67,9 +67,9 @@ def test_a_cycle_has_the_gaits_period_and_stride_and_walks_along_x():
     root = cycle[:, J["root"]]
     np.testing.assert_allclose(root[:, [0, 2]], 0.0, atol=1e-3)            # horizontal travel gone
     assert root[:, 1].max() - root[:, 1].min() == pytest.approx(0.04, abs=0.005)   # vertical bob kept
-    np.testing.assert_allclose(ground_facing(cycle), 0.0, atol=1e-3)       # walking along +x
-    # the left foot swings forward (+x) and back once per cycle
-    assert np.ptp(cycle[:, J["left_foot"], 0]) == pytest.approx(0.6, abs=0.02)
+    np.testing.assert_allclose(ground_facing(cycle), 0.0, atol=1e-3)       # walking along +X (gait +z)
+    # the left foot swings forward (+z) and back once per cycle
+    assert np.ptp(cycle[:, J["left_foot"], 2]) == pytest.approx(0.6, abs=0.02)
     slow, _, p = extract_cycle(hand_gait(period=40, speed=0.8), FPS)
     assert p == pytest.approx(40, abs=0.3)
 
@@ -112,7 +112,7 @@ def test_phase_advances_with_distance_not_time(library):
     local = bodies.frames[0] - bodies.frames[0, :, :1] * [1, 0, 1]
     np.testing.assert_allclose(local[60], local[0], atol=1e-3)              # 2 s: one stride, same pose
     # the left foot swings as 0.3 sin(2 pi phase + c): one full swing in the 2 s the stride took
-    foot, k = local[:60, J["left_foot"], 0], np.arange(60) / 60
+    foot, k = local[:60, J["left_foot"], 2], np.arange(60) / 60
     a, b = 2 * np.mean(foot * np.sin(2 * np.pi * k)), 2 * np.mean(foot * np.cos(2 * np.pi * k))
     assert np.hypot(a, b) == pytest.approx(0.3, abs=0.005)
 
@@ -139,9 +139,9 @@ def test_observed_gaits_are_in_the_robots_frame(tmp_path):
     obs, info = env.reset(seed=0)
     assert obs["gaits"].shape == (1, 12, 16, 3) and obs["gaits"].dtype == np.float32
     root = obs["gaits"][0, -1, J["root"]]
-    assert root[0] == pytest.approx(3.0, abs=1e-4) and -root[2] == pytest.approx(0.0, abs=1e-4)
+    assert root[2] == pytest.approx(3.0, abs=1e-4) and root[0] == pytest.approx(0.0, abs=1e-4)   # z ahead, x left
     assert root[1] == pytest.approx(0.9, abs=0.03)                           # y up: the hip height
-    # walking away from the robot: facing +x in the robot's frame, +Y (pi/2) in the world's
+    # walking away from the robot: facing +X (gait +z) in the robot's frame, +Y (pi/2) in the world's
     np.testing.assert_allclose(ground_facing(obs["gaits"][0]), 0.0, atol=1e-3)
     world = info["people_gaits"][0]
     np.testing.assert_allclose(gait_to_plane(world[-1, J["root"]]), [0.0, 3.0], atol=1e-4)
@@ -154,6 +154,18 @@ def test_observed_gaits_are_in_the_robots_frame(tmp_path):
                                                                              "heading": float(-np.pi / 2), "jitter": 0.0}))
     obs, _ = env.reset(seed=0)
     assert obs["pedestrians_visible"][0] == 0 and not obs["gaits"].any()
+
+
+def test_a_pedestrian_walking_at_the_robot_is_seen_at_heading_0(tmp_path):
+    # the artifact's view group 0 (v_g = 1) is a walker facing the camera: heading 0, facing -z
+    lib = write_library(tmp_path / "lib.npz", [hand_gait()])
+    towards = scene(crowd={"n": 1, "flows": [{"start": [0, 3, 0, 3], "goal": [0, -9, 0, -9]}], "reacts_to_robot": False})
+    env = SocialNavEnv("empty", body={"library": str(lib), "fps": 30.0, "window": 12}, **towards)
+    obs, _ = env.reset(seed=0)
+    hips = obs["gaits"][0, :, J["left_hip"]] - obs["gaits"][0, :, J["right_hip"]]     # gait axes, robot frame
+    forward = np.stack([-hips[:, 2], np.zeros(len(hips)), hips[:, 0]], axis=1)       # left hip 90 deg CCW of forward
+    forward /= np.linalg.norm(forward, axis=1, keepdims=True)
+    np.testing.assert_allclose(forward, np.tile([0.0, 0.0, -1.0], (12, 1)), atol=1e-3)
 
 
 def test_check_env_passes_with_bodies_and_the_crowd_walks_as_without(tmp_path):

@@ -24,9 +24,11 @@ def walking_windows(n: int, frames: int, fps: float, seed: int = 0) -> np.ndarra
 def test_plane_and_gait_frames_round_trip_counter_clockwise():
     xy = np.array([[1.0, 2.0], [-3.0, 0.5]])
     np.testing.assert_allclose(gait_to_plane(plane_to_gait(xy, 1.7)), xy)
-    # the canonical forward (0, 0, -1) turned by +90 degrees about +y is (-1, 0, 0): world +Y turns to -X
-    assert gait_to_plane(np.array([0.0, 0.0, -1.0])).tolist() == [0.0, 1.0]
-    assert gait_to_plane(np.array([-1.0, 0.0, 0.0])).tolist() == [-1.0, 0.0]
+    # the camera's axes (NTU's Kinect space): z ahead, x left. A walker at heading 0 faces -z, at
+    # the camera: on the robot's plane that is -X. Turned by +90 degrees about +y it faces -x: -Y,
+    # and the plane's turn from -X to -Y is +90 degrees too (counter-clockwise seen from above)
+    assert gait_to_plane(np.array([0.0, 0.0, -1.0])).tolist() == [-1.0, 0.0]
+    assert gait_to_plane(np.array([-1.0, 0.0, 0.0])).tolist() == [0.0, -1.0]
 
 
 def test_constant_velocity_continues_the_mean_velocity():

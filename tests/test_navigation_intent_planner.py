@@ -7,7 +7,7 @@ import pytest
 
 from ewarenet.navigation import comfort as cs
 from ewarenet.navigation.geometry import length, to_frame
-from ewarenet.navigation.intent import IntentPrediction, plane_to_gait
+from ewarenet.navigation.intent import IntentPrediction, gait_to_plane, plane_to_gait
 from ewarenet.navigation.intent_planner import IntentPlanner, make_intent_planner, positions_at
 from ewarenet.navigation.planners import GoToGoal, run_episode
 from ewarenet.navigation.predictors import ConstantVelocityPredictor, Forecast, IntentPredictor, UNIFORM_EMOTION
@@ -149,7 +149,7 @@ class FakeIntentModel:
         self.calls += 1
         self.seen = gaits
         n = len(gaits)
-        root = np.stack([gaits[:, -1, 0, 0], -gaits[:, -1, 0, 2]], -1)
+        root = gait_to_plane(gaits[:, -1, 0])
         future_xy = root[:, None] + np.arange(1, 5)[None, :, None] * [0.25, 0.0]
         return IntentPrediction(np.tile(np.eye(4)[1], (n, 1)), np.tile(np.eye(4)[0], (n, 1)),
                                 np.zeros((n, 4, 16, 3)), future_xy, 1 / 30)
@@ -170,8 +170,8 @@ def test_intent_predictor_calls_the_model_once_for_the_visible_and_the_uniform_a
     f = predictor.predict(obs)
     assert model.calls == 1 and len(model.seen) == 2 and f.index.tolist() == [0, 2]
     assert f.gaits.shape == (2, 4, 16, 3)                               # predicted bodies, anchored like the paths
-    np.testing.assert_allclose(f.gaits[..., [0, 2]], np.broadcast_to([-0.1, 0.0], (2, 4, 16, 2)), atol=1e-6)  # the fake's
-    # bodies sit at the origin; moved by the tracked-minus-root shift (-0.1 m in x) as the paths are
+    np.testing.assert_allclose(f.gaits[..., [0, 2]], np.broadcast_to([0.0, -0.1], (2, 4, 16, 2)), atol=1e-6)  # the fake's
+    # bodies sit at the origin; moved by the tracked-minus-root shift (-0.1 m in X, gait z) as the paths are
     # the path is anchored at the tracked position (the root's 0.1 m offset removed)
     present = obs["pedestrians"][[0, 2], -1]
     np.testing.assert_allclose(f.present, present)

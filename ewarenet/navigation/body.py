@@ -7,7 +7,8 @@ a missing file or a missing / wrong-shaped array fails naming the file and the a
 package's export writes one of synthetic emotional walkers as ``export/gait_library.npz``
 (``scripts/gait_library.py`` for older runs).
 
-Cycle extraction (``extract_cycle``), per library gait, on the ground plane (X, Y) = (x, -z):
+Cycle extraction (``extract_cycle``), per library gait, on the ground plane (X, Y) = (z, x) (the
+camera's axes, ``intent.py``):
 
 - period P (frames): the first strong peak of the normalised autocorrelation of the feet's
   separation along the walking direction, ``s(t) = (left_foot - right_foot) . d``, which repeats
@@ -15,7 +16,7 @@ Cycle extraction (``extract_cycle``), per library gait, on the ground plane (X, 
 - travel q(t): the root's ground position averaged over one period (a centred moving average:
   the root's sway and surge within a cycle stay in the pose, its forward travel goes);
 - facing theta(t): the direction of q's displacement over one period centred on t;
-- the cycle: the pose minus q(t), turned by -theta(t) (so it walks along +X, gait +x), heights kept
+- the cycle: the pose minus q(t), turned by -theta(t) (so it walks along +X, gait +z), heights kept
   (the vertical bob stays), sampled at ``PHASES`` phases over one period from the middle of the
   gait; the small mismatch between its end and start is spread linearly over the cycle so it loops;
 - stride: the distance q travels over that period (metres per cycle).
@@ -37,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from ewarenet.contract import CANONICAL_JOINTS
+from ewarenet.navigation.intent import gait_to_plane
 
 PHASES = 64                       # samples per extracted cycle
 STILL = 0.05                      # m/s: slower than this keeps the last facing
@@ -87,7 +89,7 @@ def read_gait_file(path: str | Path, fps: float = 30.0) -> dict:
 
 # --- cycles ----------------------------------------------------------------------------------------
 def _ground(p: np.ndarray) -> np.ndarray:
-    return np.stack([p[..., 0], -p[..., 2]], axis=-1)
+    return gait_to_plane(p)
 
 
 def _interp(a: np.ndarray, at: np.ndarray) -> np.ndarray:
@@ -133,7 +135,7 @@ def gait_period(gait: np.ndarray, fps: float) -> float:
 
 def extract_cycle(gait: np.ndarray, fps: float) -> tuple[np.ndarray, float, float]:
     """One walking cycle of ``gait`` (T, 16, 3): ``(cycle (PHASES, 16, 3), stride m, period frames)``,
-    the cycle walking along gait +x with its root's mean ground position at the origin."""
+    the cycle walking along gait +z (plane +X) with its root's mean ground position at the origin."""
     g = np.asarray(gait, dtype=float)
     P = gait_period(g, fps)
     T = len(g)
@@ -148,7 +150,7 @@ def extract_cycle(gait: np.ndarray, fps: float) -> tuple[np.ndarray, float, floa
     rel = ground - q[:, None]
     c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
     X, Y = c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1]
-    local = np.stack([X, g[..., 1], -Y], axis=-1)                   # (T, 16, 3) gait axes, walking along +x
+    local = np.stack([Y, g[..., 1], X], axis=-1)                    # (T, 16, 3) gait axes, walking along +z
     t0 = max(0.0, (T - 1 - P) / 2)                                   # the middle cycle: least edge effect
     at = t0 + P * np.arange(PHASES + 1) / PHASES
     cyc = _interp(local, at)
@@ -211,7 +213,8 @@ def load_library(path: str | Path, fps: float = 30.0) -> GaitLibrary:
 # --- carrying --------------------------------------------------------------------------------------
 class Bodies:
     """Poses of n pedestrians at ``fps`` along their paths; ``frames`` (n, window, 16, 3) float32
-    holds the last ``window`` poses in the world frame (gait axes: x = X, y up, z = -Y), oldest first."""
+    holds the last ``window`` poses in the world frame (gait axes as a camera looking along +X sees
+    them, ``intent.py``: x = Y, y up, z = X), oldest first."""
 
     def __init__(self, library: GaitLibrary, fps: float, window: int):
         self.library, self.fps, self.window = library, float(fps), int(window)
@@ -302,10 +305,11 @@ class Bodies:
         a, b = self.library.cycles[k, i0], self.library.cycles[k, (i0 + 1) % PHASES]
         local = a + w * (b - a)
         c, s = np.cos(facing)[..., None].astype(np.float32), np.sin(facing)[..., None].astype(np.float32)
-        out = np.empty_like(local)                 # ground (lx, -lz) turned by facing, then x = X, z = -Y
-        out[..., 0] = c * local[..., 0] + s * local[..., 2] + xy[..., 0, None]
+        # the cycle's ground (lz, lx) turned by facing to (X, Y), then gait axes x = Y, z = X
+        out = np.empty_like(local)
+        out[..., 0] = s * local[..., 2] + c * local[..., 0] + xy[..., 1, None]
         out[..., 1] = local[..., 1]
-        out[..., 2] = c * local[..., 2] - s * local[..., 0] - xy[..., 1, None]
+        out[..., 2] = c * local[..., 2] - s * local[..., 0] + xy[..., 0, None]
         return out
 
 
@@ -316,13 +320,13 @@ def _finite(xy) -> np.ndarray:
 
 
 def to_robot_frame(frames: np.ndarray, origin, heading: float) -> np.ndarray:
-    """World-frame gaits (..., 16, 3) -> the robot's frame (x ahead, y left on the plane) in gait axes:
-    x = ahead, y up, z = -left."""
+    """World-frame gaits (..., 16, 3) -> the robot's frame (X ahead, Y left on the plane) in the
+    camera's gait axes (``intent.py``): x = left, y up, z = ahead."""
     c, s = np.float32(np.cos(heading)), np.float32(np.sin(heading))
-    dx = frames[..., 0] - np.float32(origin[0])
-    dy = -frames[..., 2] - np.float32(origin[1])
+    dx = frames[..., 2] - np.float32(origin[0])
+    dy = frames[..., 0] - np.float32(origin[1])
     out = np.empty(frames.shape, np.float32)
-    out[..., 0] = c * dx + s * dy
+    out[..., 0] = c * dy - s * dx
     out[..., 1] = frames[..., 1]
-    out[..., 2] = s * dx - c * dy
+    out[..., 2] = c * dx + s * dy
     return out

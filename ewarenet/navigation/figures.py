@@ -17,6 +17,7 @@ import numpy as np
 
 from ewarenet.contract import CANONICAL_PARENTS
 from ewarenet.navigation.comfort import EMOTIONS, VEGA_SIGMAS, comfort_map
+from ewarenet.navigation.intent import gait_to_plane
 
 LEVEL = 0.3                       # metres: the drawn level of the comfort Gaussian
 EMOTION_COLOURS = {"happy": "tab:orange", "sad": "tab:blue", "angry": "tab:red", "neutral": "tab:gray"}
@@ -78,7 +79,7 @@ def _bodies_world(snap: dict):
     g = getattr(f, "gaits", None)
     if g is None or not len(g):
         return None
-    plane = np.stack([g[:, -1, :, 0], -g[:, -1, :, 2]], axis=-1)         # gait axes -> robot frame (x, -z)
+    plane = gait_to_plane(g[:, -1])                                       # gait axes -> robot frame
     return to_world(plane, snap["robot_xy"], snap["heading"])
 
 

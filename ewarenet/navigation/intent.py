@@ -2,11 +2,13 @@
 for all pedestrians at once, its outputs turned into the world's terms (paths on the ground plane,
 comfort spaces).
 
-Frames. Gaits are the canonical 16 joints in metres with y up (the artifact's manifest); the
-world's ground plane is (X, Y) counter-clockwise seen from above. A rotation about +y is
-counter-clockwise seen from above and turns +x into -z, so ``X = x`` and ``Y = -z``
-(``plane_to_gait`` / ``gait_to_plane``). Feed the gaits in the robot's frame (the camera's): the
-view group the artifact returns is relative to whoever looks.
+Frames. Gaits are the canonical 16 joints in metres with y up (the artifact's manifest), in the
+camera's frame the training data use: NTU's Kinect camera space, z away from the camera, x to its
+left, y up, where a walker at heading 0 faces -z, towards the camera (view group 0, v_g = 1). So
+a camera (the robot) looking along its X with Y to its left sees ``z = X``, ``x = Y``
+(``plane_to_gait`` / ``gait_to_plane``; (z, x) is counter-clockwise seen from above, as (X, Y) is).
+Feed the gaits in the robot's frame: the view group the artifact returns is relative to whoever
+looks, and only this mapping makes a pedestrian walking at the robot view group 0.
 
 Timing. The caller's gait windows come at their own frame rate (``fps``, the body model's); they
 are resampled to the artifact's ``fps`` as training resampled (``ewarenet.contract.resample``),
@@ -33,15 +35,15 @@ from ewarenet.navigation.comfort import comfort_multiplier, heading_from_motion
 
 
 def gait_to_plane(points) -> np.ndarray:
-    """Gait coordinates ``(..., 3)`` (x, y up, z) -> ground plane ``(..., 2)`` (X, Y) = (x, -z)."""
+    """Gait coordinates ``(..., 3)`` (x left, y up, z ahead) -> ground plane ``(..., 2)`` (X, Y) = (z, x)."""
     p = np.asarray(points)
-    return np.stack([p[..., 0], -p[..., 2]], axis=-1)
+    return np.stack([p[..., 2], p[..., 0]], axis=-1)
 
 
 def plane_to_gait(xy, height=0.0) -> np.ndarray:
-    """Ground plane ``(..., 2)`` -> gait coordinates ``(..., 3)`` at ``height`` (y)."""
+    """Ground plane ``(..., 2)`` (X, Y) -> gait coordinates ``(..., 3)`` (x = Y, y = ``height``, z = X)."""
     p = np.asarray(xy, dtype=float)
-    return np.stack([p[..., 0], np.broadcast_to(height, p.shape[:-1]), -p[..., 1]], axis=-1)
+    return np.stack([p[..., 1], np.broadcast_to(height, p.shape[:-1]), p[..., 0]], axis=-1)
 
 
 @dataclass

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ewarenet.navigation.comfort import EMOTIONS, comfort_multiplier, comfort_radius, heading_from_motion
-from ewarenet.navigation.intent import constant_velocity, gait_to_plane
+from ewarenet.navigation.intent import constant_velocity, gait_to_plane, plane_to_gait
 
 UNIFORM_EMOTION = np.full(len(EMOTIONS), 1.0 / len(EMOTIONS))
 
@@ -104,7 +104,7 @@ class IntentPredictor:
         present = windows[:, -1]
         shift = present - gait_to_plane(gaits[:, -1, 0].astype(float))
         future = pred.future_xy + shift[:, None]
-        bodies = pred.future + np.stack([shift[:, 0], np.zeros(len(idx)), -shift[:, 1]], axis=1)[:, None, None]
+        bodies = pred.future + plane_to_gait(shift, 0.0)[:, None, None]
         if self.paths == "constant_velocity":
             if not self.dt_world:
                 raise RuntimeError("IntentPredictor(paths='constant_velocity'): call reset(env) first (the windows' dt)")

@@ -20,9 +20,9 @@ Observation (a Dict):
 - ``gaits`` (n, window, 16, 3), only with a gait library (scenario key ``body.library``; also
   ``body.fps``, ``body.window``): each visible pedestrian's last ``window`` poses at ``body.fps``
   (``body.py``: a walking cycle of the library carried along its path), oldest first, in the
-  robot's frame in gait axes (x ahead, y up, z = -left: ``intent.gait_to_plane`` gives the robot
+  robot's frame in the camera's gait axes (x left, y up, z ahead: ``intent.gait_to_plane`` gives the robot
   frame's (x, y)); zeros where not visible. ``info["people_gaits"]`` holds all of them in the world
-  frame (x = X, y up, z = -Y). The body model draws from its own seeded stream, so a world with
+  frame (x = Y, y up, z = X). The body model draws from its own seeded stream, so a world with
   bodies walks the same crowd as one without.
 
 Replayed crowds (``crowd.replay``, ``replay.py``): real tracks replace the social-force crowd;
