@@ -15,7 +15,7 @@ threads: 1              # torch threads per worker
 pictures: true          # <scenario>.png: one episode's trajectories for every method
 animate: true           # <scenario>.gif: one episode of animate_method
 animate_method: intent
-overrides: {}           # per-method planner params, e.g. overrides={rrt:{time_budget:0.1}}
+overrides: {}           # per-method planner params: +overrides.rrt.time_budget=0.05
 
 hydra:
   run:

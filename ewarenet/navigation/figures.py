@@ -17,6 +17,7 @@ import numpy as np
 
 from ewarenet.contract import CANONICAL_PARENTS
 from ewarenet.navigation.comfort import EMOTIONS, VEGA_SIGMAS, comfort_map
+from ewarenet.navigation.geometry import to_world
 from ewarenet.navigation.intent import gait_to_plane
 
 LEVEL = 0.3                       # metres: the drawn level of the comfort Gaussian
@@ -42,13 +43,6 @@ def comfort_outline(position, heading: float, multiplier: float, level: float = 
     w = r * np.sin(a) * sg["side"]
     c, s = np.cos(heading), np.sin(heading)
     return np.asarray(position) + np.stack([c * u - s * w, s * u + c * w], axis=1)
-
-
-def to_world(xy, robot_xy, heading: float) -> np.ndarray:
-    """Robot-frame points ``(..., 2)`` -> world frame."""
-    p = np.asarray(xy, dtype=float)
-    c, s = np.cos(heading), np.sin(heading)
-    return np.stack([c * p[..., 0] - s * p[..., 1], s * p[..., 0] + c * p[..., 1]], axis=-1) + robot_xy
 
 
 def _map(ax, scenario) -> None:
@@ -99,7 +93,7 @@ def _draw_state(ax, trace: dict, k: int, tail: int | None = None) -> None:
         bodies = _bodies_world(snap)
         for i in range(len(present)):
             ax.plot(future[i, :, 0], future[i, :, 1], color="gold", lw=1.2, zorder=4)
-            if bodies is not None:              # the predicted gait, seen from above, at its last frame
+            if bodies is not None and i < len(bodies):     # the predicted gait, from above, at its last frame
                 for a, b in enumerate(CANONICAL_PARENTS):
                     if b >= 0:
                         ax.plot(bodies[i, [a, b], 0], bodies[i, [a, b], 1], color="goldenrod", lw=0.7, zorder=4)

@@ -54,3 +54,11 @@ def to_frame(points, origin, heading) -> np.ndarray:
     c, s = np.cos(heading), np.sin(heading)
     d = np.asarray(points, dtype=float) - origin
     return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+
+
+def to_world(points, origin, heading) -> np.ndarray:
+    """The inverse of ``to_frame``: points ``(..., 2)`` in the frame at ``origin`` facing ``heading``
+    -> world points."""
+    c, s = np.cos(heading), np.sin(heading)
+    p = np.asarray(points, dtype=float)
+    return np.stack([c * p[..., 0] - s * p[..., 1], s * p[..., 0] + c * p[..., 1]], axis=-1) + origin
