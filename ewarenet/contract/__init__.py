@@ -6,8 +6,10 @@ onnxruntime are imported by ``load`` when it reads a ``.pt`` or an ``.onnx``.
   ``to_canonical(points, mask, layout)``, their name-to-name maps onto the canonical 16 joints;
 - ``manifest``: the artifacts' manifest schema (``MANIFEST_FORMAT``), ``validate_manifest``;
 - ``resample``: gaits to an artifact's frame rate, as training resampled them;
+- ``gait_image``: ``gait_to_image``, the gait-image embedding (ProxEmo's) in numpy;
 - ``loader``: ``load(path)`` -> an ``Artifact`` with ``.manifest`` and ``predict`` (numpy in and out).
 """
+from ewarenet.contract.gait_image import gait_to_image
 from ewarenet.contract.layouts import (CANONICAL16, CANONICAL_JOINTS, CANONICAL_PARENTS, COCO17, LAYOUTS,
                                        MEDIAPIPE33, NTU25, First, Layout, Mean, get_layout, to_canonical)
 from ewarenet.contract.loader import Artifact, load
@@ -17,4 +19,4 @@ from ewarenet.contract.resample import resample
 
 __all__ = ["CANONICAL16", "CANONICAL_JOINTS", "CANONICAL_PARENTS", "COCO17", "LAYOUTS", "MEDIAPIPE33", "NTU25",
            "First", "Layout", "Mean", "get_layout", "to_canonical", "Artifact", "load", "MANIFEST_FORMAT",
-           "SCHEMA", "parse_manifest", "require", "validate_index", "validate_manifest", "resample"]
+           "SCHEMA", "parse_manifest", "require", "validate_index", "validate_manifest", "resample", "gait_to_image"]

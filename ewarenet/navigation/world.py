@@ -38,7 +38,9 @@ Emotion reaction (``scenario.Reaction``, seeded by the episode): a happy or neut
 whose comfort radius the robot is inside may turn angry or sad, and then walks and keeps its
 distance as that emotion does. Reward: the paper's ``r_g + r_c + r_w + r_e`` (``scenario.Reward``);
 ``r_e`` is charged once per pedestrian that turned from happy / neutral to angry / sad this step
-(the paper: "when a pedestrian's emotion changes from non-negative to Angry or Sad"). Episodes end on arrival (within
+(the paper: "when a pedestrian's emotion changes from non-negative to Angry or Sad");
+``info["reward_terms"]`` holds the four terms of the step (``goal``, ``collision``, ``turn``,
+``emotion``; the reward is their sum) and ``info["emotion_turns"]`` the pedestrians turned. Episodes end on arrival (within
 ``robot.goal_tolerance``), on a collision (discs touching a person, or the robot's disc touching
 an obstacle; a collision outranks arrival) and are truncated after ``max_steps``; ``info["outcome"]``
 names the end and ``episode()`` returns the record the metrics read.
@@ -245,10 +247,12 @@ class SocialNavEnv(gymnasium.Env):
         self.outcome = self._outcome(after)
         for key, value in (("robot", self.pos), ("people", self.crowd.pos), ("comfort", self.comfort)):
             self._record[key].append(value.copy())
-        reward = self._reward(before, after, w)
+        terms = self._reward_terms(before, after, w)
         terminated = self.outcome in ("success", "collision_person", "collision_obstacle")
         truncated = self.outcome == "timeout"
-        return self._observe(), reward, terminated, truncated, self._info()
+        info = self._info()
+        info["reward_terms"], info["emotion_turns"] = terms, self._turned
+        return self._observe(), self._reward(terms), terminated, truncated, info
 
     def _react(self) -> None:
         """The emotion reaction (``scenario.Reaction``): seeded by the episode's generator. A
@@ -282,12 +286,21 @@ class SocialNavEnv(gymnasium.Env):
             return "success"
         return "timeout" if self.steps >= s.max_steps else None
 
-    def _reward(self, before: float, after: float, w: float) -> float:
+    def _reward_terms(self, before: float, after: float, w: float) -> dict:
+        """The paper's four terms, each on its own (``info["reward_terms"]``; their sum is the reward):
+        ``goal`` r_g = arrival on success else goal_weight x the decrease in distance to the goal,
+        ``collision`` r_c, ``turn`` r_w = turn_weight |w| where |w| > turn_threshold, ``emotion``
+        r_e = emotion x the pedestrians turned negative this step."""
         rw = self.scenario.reward
-        r_g = rw.arrival if self.outcome == "success" else rw.goal_weight * (before - after)
-        r_c = rw.collision if self.outcome in ("collision_person", "collision_obstacle") else 0.0
-        r_w = rw.turn_weight * abs(w) if abs(w) > rw.turn_threshold else 0.0
-        return float(r_g + r_c + r_w + rw.emotion * self._turned)     # pedestrians turned negative this step
+        return {"goal": float(rw.arrival if self.outcome == "success" else rw.goal_weight * (before - after)),
+                "collision": float(rw.collision if self.outcome in ("collision_person", "collision_obstacle") else 0.0),
+                "turn": float(rw.turn_weight * abs(w) if abs(w) > rw.turn_threshold else 0.0),
+                "emotion": float(rw.emotion * self._turned)}
+
+    @staticmethod
+    def _reward(terms: dict) -> float:
+        # summed in a fixed order, so the reward is exactly the sum of info["reward_terms"] in that order
+        return float(terms["goal"] + terms["collision"] + terms["turn"] + terms["emotion"])
 
     # --- sensing -----------------------------------------------------------------------------
     def _scan(self) -> np.ndarray:

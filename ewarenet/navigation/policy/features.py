@@ -1,0 +1,118 @@
+"""The policy's networks as stable-baselines3 features extractors over the Dict observation
+(``observation.py``); f_act, the action MLP with one 128-unit hidden layer, is SB3's
+``net_arch=dict(pi=[128], vf=[128])`` on top (``policy_kwargs``).
+
+- f_enc (CrowdMove's lidar encoder, the paper's "two 1x1 convolutions, then FC 256"): the three
+  scans as 3 channels over the beams, divided by the lidar's range, ``Conv1d(3, c0, 1)`` ReLU
+  ``Conv1d(c0, c1, 1)`` ReLU, flattened, ``Linear(c1 * beams, 256)`` ReLU;
+- f_traj (the paper: four 5x5 Conv-BN-ReLU-MaxPool blocks over a 244 x 244 gait image): one block
+  ``Conv2d(k x k, padding k // 2) BatchNorm ReLU MaxPool(2)`` per entry of ``traj_channels``, then
+  flattened and ``Linear(., traj_features)`` ReLU, the same network for every pedestrian slot,
+  averaged over the slots the mask marks (zeros where none). The paper's size is
+  ``traj_channels=(16, 32, 64, 64), traj_kernel=5`` on 244 x 244 images; the CPU default is two
+  3x3 blocks ``(8, 16)`` on 16 x 16 (fewer and smaller: the image holds 18 x 16 numbers);
+- the low-dimensional inputs ``goal`` (metres), ``velocity``, ``position`` concatenated as they are.
+
+``EWareNetExtractor`` = [f_enc, f_traj, goal, velocity, position]; ``CrowdMoveExtractor`` =
+[f_enc, goal, velocity, position].
+"""
+from __future__ import annotations
+
+import gymnasium
+import torch
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from torch import nn
+
+LOW_DIM = ("goal", "velocity", "position")
+
+
+class LidarEncoder(nn.Module):
+    """f_enc: ``(B, 3, beams)`` ranges in metres -> ``(B, features)``."""
+
+    def __init__(self, beams: int, max_range: float, channels=(32, 16), features: int = 256):
+        super().__init__()
+        c0, c1 = channels
+        self.scale = 1.0 / float(max_range)
+        self.net = nn.Sequential(nn.Conv1d(3, c0, 1), nn.ReLU(), nn.Conv1d(c0, c1, 1), nn.ReLU(), nn.Flatten(),
+                                 nn.Linear(c1 * beams, features), nn.ReLU())
+
+    def forward(self, scans: torch.Tensor) -> torch.Tensor:
+        return self.net(scans * self.scale)
+
+
+class TrajectoryEncoder(nn.Module):
+    """f_traj: ``(B, K, 3, H, W)`` gait images and ``(B, K)`` mask -> ``(B, features)``, the masked
+    mean over the K slots of one shared image network."""
+
+    def __init__(self, image_size, channels=(8, 16), kernel: int = 3, features: int = 64):
+        super().__init__()
+        layers, c_in = [], 3
+        for c in channels:
+            layers += [nn.Conv2d(c_in, c, kernel, padding=kernel // 2), nn.BatchNorm2d(c), nn.ReLU(), nn.MaxPool2d(2)]
+            c_in = c
+        self.conv = nn.Sequential(*layers, nn.Flatten())
+        with torch.no_grad():
+            flat = self.conv.eval()(torch.zeros(1, 3, *image_size)).shape[1]
+        self.conv.train()
+        if flat == 0:
+            raise ValueError(f"f_traj: {len(channels)} pooling blocks leave nothing of a {list(image_size)} image")
+        self.head = nn.Sequential(nn.Linear(flat, features), nn.ReLU())
+
+    def forward(self, images: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        b, k = images.shape[:2]
+        per = self.head(self.conv(images.reshape(b * k, *images.shape[2:]))).reshape(b, k, -1)
+        weight = mask.unsqueeze(-1)
+        return (per * weight).sum(1) / weight.sum(1).clamp(min=1.0)
+
+
+def _low_dim_size(space: gymnasium.spaces.Dict) -> int:
+    missing = [k for k in LOW_DIM if k not in space.spaces]
+    if missing:
+        raise ValueError(f"the observation space lacks {missing} (build the environment with make_vec_env)")
+    return sum(space[k].shape[0] for k in LOW_DIM)
+
+
+def _low_dim(obs: dict) -> torch.Tensor:
+    return torch.cat([obs[k] for k in LOW_DIM], dim=1)
+
+
+class CrowdMoveExtractor(BaseFeaturesExtractor):
+    """[f_enc(scans), goal, velocity, position]."""
+
+    def __init__(self, observation_space: gymnasium.spaces.Dict, lidar_channels=(32, 16), lidar_features: int = 256):
+        scans = observation_space["scans"]
+        super().__init__(observation_space, lidar_features + _low_dim_size(observation_space))
+        self.f_enc = LidarEncoder(scans.shape[1], float(scans.high.max()), tuple(lidar_channels), lidar_features)
+
+    def forward(self, obs: dict) -> torch.Tensor:
+        return torch.cat([self.f_enc(obs["scans"]), _low_dim(obs)], dim=1)
+
+
+class EWareNetExtractor(BaseFeaturesExtractor):
+    """[f_enc(scans), f_traj(gaits, gaits_mask), goal, velocity, position]."""
+
+    def __init__(self, observation_space: gymnasium.spaces.Dict, lidar_channels=(32, 16), lidar_features: int = 256,
+                 traj_channels=(8, 16), traj_kernel: int = 3, traj_features: int = 64):
+        if "gaits" not in observation_space.spaces:
+            raise ValueError("EWareNetExtractor needs 'gaits' in the observation (make_vec_env(policy='ewarenet'))")
+        scans, gaits = observation_space["scans"], observation_space["gaits"]
+        super().__init__(observation_space, lidar_features + traj_features + _low_dim_size(observation_space))
+        self.f_enc = LidarEncoder(scans.shape[1], float(scans.high.max()), tuple(lidar_channels), lidar_features)
+        self.f_traj = TrajectoryEncoder(gaits.shape[2:], tuple(traj_channels), int(traj_kernel), traj_features)
+
+    def forward(self, obs: dict) -> torch.Tensor:
+        return torch.cat([self.f_enc(obs["scans"]), self.f_traj(obs["gaits"], obs["gaits_mask"]), _low_dim(obs)], dim=1)
+
+
+EXTRACTORS = {"ewarenet": EWareNetExtractor, "crowdmove": CrowdMoveExtractor}
+
+
+def policy_kwargs(policy: str, hidden: int = 128, **sizes) -> dict:
+    """SB3 ``policy_kwargs`` for ``policy`` ("ewarenet" | "crowdmove"): its extractor with ``sizes``
+    (the extractor's keyword arguments), f_act's ``net_arch`` (one ``hidden``-unit layer for the
+    actor and the critic each, ReLU), ``normalize_images=False`` (the images are in [0, 1] already)."""
+    if policy not in EXTRACTORS:
+        raise ValueError(f"unknown policy {policy!r} (one of {', '.join(EXTRACTORS)})")
+    return {"features_extractor_class": EXTRACTORS[policy], "features_extractor_kwargs": dict(sizes),
+            "net_arch": {"pi": [int(hidden)], "vf": [int(hidden)]}, "activation_fn": nn.ReLU,
+            "normalize_images": False}
