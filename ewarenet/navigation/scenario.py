@@ -41,6 +41,8 @@ class Robot:
     jitter: float = 0.0          # start and goal drawn uniformly within +- jitter m in x and y
     heading: float | None = None  # radians; None: facing the goal
     goal_tolerance: float = 0.3  # m: arrived (the paper's xi is 0.1)
+    grid: int = 0                # > 0: start and goal drawn in two different cells of a grid x grid division
+                                 # of the arena (the paper's 6 x 6), instead of start / goal +- jitter
 
 
 @dataclass(frozen=True)
@@ -274,6 +276,8 @@ def check_scenario(s: Scenario, where: str) -> None:
                        ("body.window", s.body.window)):
         if not value > 0:
             raise ValueError(f"{where}: {key} must be positive, got {value!r}")
+    if s.robot.grid < 0 or s.robot.grid == 1:
+        raise ValueError(f"{where}: robot.grid must be 0 (off) or at least 2 cells a side, got {s.robot.grid!r}")
     if s.obstacle_jitter < 0:
         raise ValueError(f"{where}: obstacle_jitter must be >= 0, got {s.obstacle_jitter!r}")
     if s.crowd.replay is not None:

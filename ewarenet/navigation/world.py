@@ -34,6 +34,10 @@ which the metrics skip. Replayed people do not react to the robot; the emotion r
 changes their emotion and comfort radius (not their path). ``obstacle_jitter`` shifts every
 obstacle per reset: ``env.scenario`` is then that episode's map (planners read it at their reset).
 
+Start and goal: ``robot.start`` / ``robot.goal`` +- ``robot.jitter``, or with ``robot.grid`` = g > 0
+(the paper's training maps: a 6 x 6 grid) uniform points in two different cells of the arena's
+g x g division; either way redrawn until clear of the obstacles.
+
 Emotion reaction (``scenario.Reaction``, seeded by the episode): a happy or neutral pedestrian
 whose comfort radius the robot is inside may turn angry or sad, and then walks and keeps its
 distance as that emotion does. Reward: the paper's ``r_g + r_c + r_w + r_e`` (``scenario.Reward``);
@@ -143,8 +147,12 @@ class SocialNavEnv(gymnasium.Env):
         if self._replay is not None:         # start clear of the pedestrians present at state 0
             first = self._replay.slot_xy[self._replay.history - 1]
             people = [(p, s.crowd.radius) for p in first[np.isfinite(first[:, 0])]]
-        self.pos = self._free_point(near(r.start), r.radius, "robot.start", people)
-        self.goal = self._free_point(near(r.goal), r.radius, "robot.goal")
+        if r.grid:
+            self.pos = self._free_point(self._cell_point(rng), r.radius, "robot.start (robot.grid)", people)
+            self.goal = self._free_point(self._cell_point(rng, self._cell_of(self.pos)), r.radius, "robot.goal (robot.grid)")
+        else:
+            self.pos = self._free_point(near(r.start), r.radius, "robot.start", people)
+            self.goal = self._free_point(near(r.goal), r.radius, "robot.goal")
         d = self.goal - self.pos
         self.heading = float(np.arctan2(d[1], d[0]) if r.heading is None else r.heading)
         self.velocity = np.zeros(2)
@@ -167,6 +175,23 @@ class SocialNavEnv(gymnasium.Env):
         self.steps, self.outcome = 0, None
         self._record = {"robot": [self.pos.copy()], "people": [self.crowd.pos.copy()], "comfort": [self.comfort.copy()]}
         return self._observe(), self._info()
+
+    def _cell_point(self, rng: np.random.Generator, exclude: int | None = None):
+        """A draw: a uniform point in a uniformly drawn cell of the arena's ``robot.grid`` x
+        ``robot.grid`` division, other than cell ``exclude``."""
+        g, (x0, y0, x1, y1) = self.scenario.robot.grid, self.scenario.arena
+        def draw():
+            cell = int(rng.integers(g * g - (exclude is not None)))
+            cell += exclude is not None and cell >= exclude
+            i, j = divmod(cell, g)
+            return np.array([x0 + (j + rng.random()) * (x1 - x0) / g, y0 + (i + rng.random()) * (y1 - y0) / g])
+        return draw
+
+    def _cell_of(self, p) -> int:
+        g, (x0, y0, x1, y1) = self.scenario.robot.grid, self.scenario.arena
+        j = min(max(int((p[0] - x0) / (x1 - x0) * g), 0), g - 1)
+        i = min(max(int((p[1] - y0) / (y1 - y0) * g), 0), g - 1)
+        return i * g + j
 
     def _free_point(self, draw, clearance: float, key: str, bodies=()) -> np.ndarray:
         """A drawn point clear of the obstacles by ``clearance`` and of ``bodies`` ((centre, radius)

@@ -44,8 +44,10 @@ class CurriculumCallback(BaseCallback):
         return float(np.mean(self.outcomes)) if self.outcomes else 0.0
 
     def _on_training_start(self) -> None:
-        # the worlds start (or resume) in the current stage's scenario
-        self.switch(self.training_env, self.stages[self.stage])
+        # the worlds start (or resume) in the current stage's scenario: where that changes a world,
+        # the episodes PPO's setup has just begun are begun again there
+        if self.switch(self.training_env, self.stages[self.stage]):
+            self.model._last_obs = self.training_env.reset()
 
     def _on_step(self) -> bool:
         for done, info in zip(self.locals["dones"], self.locals["infos"]):

@@ -50,12 +50,12 @@ class TrajectoryEncoder(nn.Module):
         for c in channels:
             layers += [nn.Conv2d(c_in, c, kernel, padding=kernel // 2), nn.BatchNorm2d(c), nn.ReLU(), nn.MaxPool2d(2)]
             c_in = c
+        h, w = (int(s) for s in image_size)
+        if min(h, w) < 2 ** len(channels):
+            raise ValueError(f"f_traj: {len(channels)} pooling blocks leave nothing of a {[h, w]} image "
+                             f"(each halves it; give fewer traj_channels or a larger image_size)")
         self.conv = nn.Sequential(*layers, nn.Flatten())
-        with torch.no_grad():
-            flat = self.conv.eval()(torch.zeros(1, 3, *image_size)).shape[1]
-        self.conv.train()
-        if flat == 0:
-            raise ValueError(f"f_traj: {len(channels)} pooling blocks leave nothing of a {list(image_size)} image")
+        flat = c_in * (h >> len(channels)) * (w >> len(channels))     # floor-halved per block
         self.head = nn.Sequential(nn.Linear(flat, features), nn.ReLU())
 
     def forward(self, images: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:

@@ -93,12 +93,11 @@ class PolicyVecEnv(VecEnvWrapper):
         obs = self._stack([self._build(w, forecasts[i], self._shaped[i]) for i, w in enumerate(worlds)])
         return obs, rewards, dones, infos
 
-    def set_scenario(self, scenario) -> None:
+    def set_scenario(self, scenario) -> bool:
         """Every world switches to ``scenario`` (a name, or a list: world i gets ``scenario[i % len]``)
-        at its next reset; the lidar must stay the same."""
+        at its next reset; the lidar must stay the same. Returns whether any world will change."""
         names = _per_env(scenario, self.num_envs)
-        for i, name in enumerate(names):
-            self.venv.env_method("set_scenario", name, indices=[i])
+        return any([self.venv.env_method("set_scenario", name, indices=[i])[0] for i, name in enumerate(names)])
 
     # --- building ---------------------------------------------------------------------------------
     def _forecasts(self, worlds: list[dict]) -> list:
@@ -167,10 +166,11 @@ def unwrap_policy_env(vec_env) -> PolicyVecEnv:
     return env
 
 
-def set_scenario(vec_env, scenario) -> None:
+def set_scenario(vec_env, scenario) -> bool:
     """Switch every world of ``vec_env`` (a ``make_vec_env`` result, possibly wrapped) to
-    ``scenario`` (a name or a list) from its next episode on: the curriculum's hook."""
-    unwrap_policy_env(vec_env).set_scenario(scenario)
+    ``scenario`` (a name or a list) from its next episode on: the curriculum's hook. Returns
+    whether any world will change."""
+    return unwrap_policy_env(vec_env).set_scenario(scenario)
 
 
 def world_settings(policy: str, intent=None, library=None, goal_tolerance: float | None = 0.1,
@@ -224,6 +224,8 @@ def make_vec_env(policy: str, scenario, n_envs: int, seed: int, intent=None, lib
         raise ValueError(f"unknown policy {policy!r} (one of {', '.join(POLICIES)})")
     if n_envs < 1:
         raise ValueError(f"n_envs must be >= 1, got {n_envs}")
+    if policy == "ewarenet" and intent is None:
+        raise ValueError("policy 'ewarenet' needs an intent model (intent=IntentModel(...)); 'crowdmove' runs without one")
     cfg = ObservationConfig(pedestrians=int(pedestrians), image_size=tuple(int(s) for s in image_size),
                             **(observation or {}))
     make_world = _MakeWorld(world_settings(policy, intent, library, goal_tolerance, world_overrides), slots)

@@ -71,9 +71,10 @@ class ScenarioSwitch(gymnasium.Wrapper):
         self._rng: np.random.Generator | None = None
         self.observation_space, self.action_space = self.env.observation_space, self.env.action_space
 
-    def set_scenario(self, scenario: str) -> None:
+    def set_scenario(self, scenario: str) -> bool:
+        """Whether the world will change (False: ``scenario`` is already the current or pending one)."""
         if scenario == (self._pending[0] if self._pending else self.scenario_name):
-            return
+            return False
         env = self._make(scenario)
         for key, space in self.observation_space.spaces.items():
             have = env.observation_space.spaces.get(key)
@@ -89,6 +90,7 @@ class ScenarioSwitch(gymnasium.Wrapper):
         if self._pending is not None:
             self._pending[1].close()
         self._pending = (scenario, env)
+        return True
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if seed is not None:

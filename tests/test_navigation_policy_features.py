@@ -1,0 +1,72 @@
+"""The policy's networks: features-extractor shapes for both variants on sampled observations,
+masked pooling over the pedestrian slots, the paper-sized f_traj, policy_kwargs and a PPO update."""
+import numpy as np
+import pytest
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.utils import obs_as_tensor
+
+from ewarenet.navigation.lidar import Lidar
+from ewarenet.navigation.policy.features import (CrowdMoveExtractor, EWareNetExtractor, TrajectoryEncoder,
+                                                 policy_kwargs)
+from ewarenet.navigation.policy.observation import ObservationConfig, policy_space
+from ewarenet.navigation.policy.vec_env import make_vec_env
+from tests.policy_fakes import CountingIntent, gait_library
+
+
+def sampled(space, n=5, seed=0):
+    space.seed(seed)
+    obs = [space.sample() for _ in range(n)]
+    return obs_as_tensor({k: np.stack([o[k] for o in obs]) for k in space.spaces}, "cpu")
+
+
+@pytest.mark.parametrize("policy, extractor, width", [("ewarenet", EWareNetExtractor, 256 + 64 + 6),
+                                                      ("crowdmove", CrowdMoveExtractor, 256 + 6)])
+def test_extractor_output_shapes(policy, extractor, width):
+    torch.manual_seed(0)
+    space = policy_space(policy, Lidar(), ObservationConfig(), 1000.0)
+    net = extractor(space)
+    out = net(sampled(space))
+    assert net.features_dim == width and out.shape == (5, width) and torch.isfinite(out).all()
+    assert net.f_enc.net[-2].in_features == 16 * 512            # two 1x1 convolutions over the beams, then FC 256
+    assert set(space.spaces) == ({"scans", "goal", "velocity", "position", "gaits", "gaits_mask"} if policy == "ewarenet"
+                                 else {"scans", "goal", "velocity", "position"})
+
+
+def test_masked_slots_do_not_count():
+    torch.manual_seed(0)
+    enc = TrajectoryEncoder((16, 16)).eval()
+    images = torch.rand(2, 4, 3, 16, 16)
+    mask = torch.tensor([[1.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
+    a = enc(images, mask)
+    images[0, 2:] = torch.rand(2, 3, 16, 16)                   # change only the empty slots
+    torch.testing.assert_close(enc(images, mask), a)
+    assert a[1].abs().max() == 0                               # no pedestrian: zeros
+    torch.testing.assert_close(a[0], enc(images[:1, :2], torch.ones(1, 2))[0])   # the mean over the present ones
+
+
+def test_paper_sized_trajectory_encoder():
+    enc = TrajectoryEncoder((244, 244), channels=(16, 32, 64, 64), kernel=5, features=128).eval()
+    assert [m.kernel_size for m in enc.conv if isinstance(m, torch.nn.Conv2d)] == [(5, 5)] * 4
+    assert sum(isinstance(m, torch.nn.BatchNorm2d) for m in enc.conv) == 4
+    assert enc(torch.rand(1, 2, 3, 244, 244), torch.ones(1, 2)).shape == (1, 128)
+    with pytest.raises(ValueError, match="leave nothing"):
+        TrajectoryEncoder((4, 4), channels=(8, 8, 8))
+
+
+def test_policy_kwargs_and_a_ppo_update(tmp_path):
+    kw = policy_kwargs("ewarenet", lidar_channels=(8, 4), traj_features=32)
+    assert kw["net_arch"] == {"pi": [128], "vf": [128]} and kw["normalize_images"] is False
+    assert kw["features_extractor_class"] is EWareNetExtractor and kw["features_extractor_kwargs"]["traj_features"] == 32
+    torch.manual_seed(0)
+    env = make_vec_env("ewarenet", "policy_crowd", 2, seed=0, intent=CountingIntent(),
+                       library=gait_library(tmp_path / "gaits.npz"))
+    model = PPO("MultiInputPolicy", env, policy_kwargs=kw, n_steps=16, batch_size=16, n_epochs=1, seed=0, device="cpu")
+    before = [p.detach().clone() for p in model.policy.parameters()]
+    model.learn(32)
+    assert any((p - q).abs().max() > 0 for p, q in zip(model.policy.parameters(), before))
+    assert [m.out_features for m in model.policy.mlp_extractor.policy_net if isinstance(m, torch.nn.Linear)] == [128]
+    action, _ = model.predict(env.reset(), deterministic=True)
+    assert action.shape == (2, 2)
+    with pytest.raises(ValueError, match="unknown policy"):
+        policy_kwargs("dwa")
