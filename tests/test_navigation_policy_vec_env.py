@@ -7,6 +7,7 @@ import pytest
 from ewarenet.navigation.policy.vec_env import _MakeWorld, make_vec_env, set_scenario, unwrap_policy_env
 from ewarenet.navigation.policy.world_wrappers import ScenarioSwitch
 from tests.policy_fakes import CountingIntent, gait_library
+from tests.test_contract_loader import export_dir  # noqa: F401  (tiny intent.pt, T_obs 8, T_pred 4, 30 fps)
 
 # every pedestrian always visible: 360 degrees, 30 m
 SEE_ALL = {"lidar": {"fov_deg": 360.0, "range": 30.0}}
@@ -101,3 +102,22 @@ def test_a_scenario_with_another_lidar_or_no_model_is_refused(library):
         make_vec_env("ewarenet", "policy_empty", 1, seed=0, intent=CountingIntent(), library="missing.npz")
     with pytest.raises(ValueError, match="unknown policy"):
         make_vec_env("ppo", "policy_empty", 1, seed=0)
+
+
+@pytest.mark.slow        # the fixture exports three tiny artifacts (about 10 s)
+def test_the_vec_env_runs_the_real_artifact_once_per_step(export_dir, tmp_path):  # noqa: F811
+    from ewarenet.navigation.intent import IntentModel
+
+    gait_library(export_dir / "gait_library.npz")                # beside intent.pt: the default library
+    model = IntentModel(export_dir / "intent.pt", fps=10.0)
+    calls = []
+    predict = model.predict
+    model.predict = lambda gaits, mask=None: calls.append(len(gaits)) or predict(gaits, mask)
+    env = make_vec_env("ewarenet", "policy_crowd", 2, seed=0, intent=model, world_overrides=SEE_ALL)
+    assert env.venv.get_attr("scenario")[0].body.window == model.window == 4
+    obs = env.reset()
+    for _ in range(3):
+        obs, *_ = env.step(np.zeros((2, 2), np.float32))
+    assert calls == [12] * 4                                      # 2 worlds x 6 pedestrians, once per step
+    check_in_space(env, obs)
+    assert obs["gaits_mask"].sum() == 8 and obs["gaits"].std() > 0.05

@@ -2,7 +2,9 @@
 
 May import numpy, gymnasium, the consumer contract (``ewarenet.contract``) and, through the
 contract's loader only, torch / onnxruntime; never the training package (models, tasks,
-datamodules, export, embedding, synthetic). ``tests/test_navigation_imports.py`` guards it.
+datamodules, export, embedding, synthetic). ``tests/test_navigation_imports.py`` guards it. Only
+the learned policy (``policy``, imported by nothing else here) also imports torch and
+stable_baselines3.
 
 - ``comfort``: the paper's asymmetric Gaussian comfort spaces (errata fixed), C_i from emotion
   and view group, heading from the predicted motion;
@@ -21,7 +23,10 @@ datamodules, export, embedding, synthetic). ``tests/test_navigation_imports.py``
 - ``benchmark``: the navigation table (``python -m ewarenet.navigation.benchmark``; Hydra only in its
   ``main``), with ``methods`` (``conf/navigation/planner/*.yaml`` -> planners), ``table`` (the
   markdown / csv) and ``figures`` (trajectories, the GIF, the comfort heat-map);
-- ``replay``: real ETH / UCY crowds replayed at the control rate (scenario key ``crowd.replay``).
+- ``replay``: real ETH / UCY crowds replayed at the control rate (scenario key ``crowd.replay``);
+- ``policy``: the paper's learned PPO policy and the CrowdMove baseline (comfort-shaped scans,
+  f_traj's gait images, the vectorised environment with one intent call per step, the features
+  extractors, the curriculum); scenarios ``policy_empty`` / ``policy_obstacles`` / ``policy_crowd``.
 """
 
 ENV_ID = "ewarenet/SocialNav-v0"
