@@ -127,3 +127,13 @@ def test_gait_images_keep_the_nearest_pedestrians_and_mask_the_rest():
                                atol=1e-5)
     empty, none = gait_images({"gaits": gaits}, Forecast.empty(4), cfg, 10.0, 10.0, 4)
     assert none.sum() == 0 and empty.max() == 0
+
+
+def test_the_goal_reads_polar_by_default_or_cartesian():
+    from ewarenet.navigation.policy.observation import goal_input
+    np.testing.assert_allclose(goal_input([3.0, 4.0], "polar"), [5.0, np.arctan2(4, 3)], rtol=1e-6)
+    np.testing.assert_allclose(goal_input([-1.0, -1e-9], "polar"), [1.0, -np.pi], rtol=1e-6)   # behind: +-pi
+    assert goal_input([3.0, -4.0], "cartesian").tolist() == [3.0, -4.0]
+    assert ObservationConfig().goal == "polar"
+    with pytest.raises(ValueError, match="goal must be one of"):
+        ObservationConfig(goal="spherical")

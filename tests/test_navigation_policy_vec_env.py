@@ -45,6 +45,8 @@ def test_one_intent_call_per_step_for_all_worlds(library):
             assert term["gaits"].shape == (4, 3, 16, 16) and term["scans"].shape == (3, 512)
             ended += 1
         assert {"goal", "collision", "turn", "emotion"} == set(infos[0]["reward_terms"])
+        for i in np.flatnonzero(~dones):                              # the goal in polar form: its distance first
+            assert obs["goal"][i, 0] == pytest.approx(infos[i]["distance_to_goal"], rel=1e-5)
     assert ended >= 3 and unwrap_policy_env(env).intent_calls == intent.calls
 
 

@@ -107,12 +107,17 @@ class EWareNetExtractor(BaseFeaturesExtractor):
 EXTRACTORS = {"ewarenet": EWareNetExtractor, "crowdmove": CrowdMoveExtractor}
 
 
-def policy_kwargs(policy: str, hidden: int = 128, **sizes) -> dict:
+def policy_kwargs(policy: str, hidden: int = 128, log_std_init: float | None = None, **sizes) -> dict:
     """SB3 ``policy_kwargs`` for ``policy`` ("ewarenet" | "crowdmove"): its extractor with ``sizes``
     (the extractor's keyword arguments), f_act's ``net_arch`` (one ``hidden``-unit layer for the
-    actor and the critic each, ReLU), ``normalize_images=False`` (the images are in [0, 1] already)."""
+    actor and the critic each, ReLU), ``normalize_images=False`` (the images are in [0, 1] already);
+    ``log_std_init`` the Gaussian's initial log standard deviation (None: SB3's 0, i.e. std 1 on
+    the [-1, 1] actions)."""
     if policy not in EXTRACTORS:
         raise ValueError(f"unknown policy {policy!r} (one of {', '.join(EXTRACTORS)})")
-    return {"features_extractor_class": EXTRACTORS[policy], "features_extractor_kwargs": dict(sizes),
-            "net_arch": {"pi": [int(hidden)], "vf": [int(hidden)]}, "activation_fn": nn.ReLU,
-            "normalize_images": False}
+    out = {"features_extractor_class": EXTRACTORS[policy], "features_extractor_kwargs": dict(sizes),
+           "net_arch": {"pi": [int(hidden)], "vf": [int(hidden)]}, "activation_fn": nn.ReLU,
+           "normalize_images": False}
+    if log_std_init is not None:
+        out["log_std_init"] = float(log_std_init)
+    return out

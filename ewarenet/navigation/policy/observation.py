@@ -23,7 +23,9 @@ EWareNet (``policy="ewarenet"``), a ``gymnasium.spaces.Dict`` of float32 boxes:
   embedded by ``ewarenet.contract.gait_to_image`` / 255 with ``length = poses`` and, by default,
   *without* root-centring (the root path, which the forecast adds, stays in the image);
 - ``gaits_mask`` (K,): 1 where slot k holds a pedestrian (zero images elsewhere);
-- ``goal`` (2,): the goal in the robot frame (x ahead, y left), metres;
+- ``goal`` (2,): the goal relative to the robot, by default in polar form as CrowdMove feeds it,
+  ``(distance in metres, bearing in radians, counter-clockwise from ahead)``; ``goal="cartesian"``:
+  the world's robot-frame ``(x ahead, y left)``, metres;
 - ``velocity`` (2,): the last command ``[v, w]``;
 - ``position`` (2,): the robot's position in the world frame relative to the arena's centre, in
   units of the arena's half-size (the larger half-extent): (0, 0) is the arena's middle, +-1 its
@@ -43,6 +45,7 @@ from ewarenet.navigation.comfort import VEGA_SIGMAS
 from ewarenet.navigation.intent import gait_to_plane
 
 POLICIES = ("ewarenet", "crowdmove")
+GOAL_FORMS = ("polar", "cartesian")
 POSITION_BOUND = 100.0          # |position| in arena half-sizes: far beyond any episode's reach
 
 
@@ -57,6 +60,7 @@ class ObservationConfig:
     comfort_threshold: float = 0.7       # the contour's value of the comfort field (metres, as C_i)
     comfort_steps: int = 2               # predicted positions carrying a contour, besides the present one
     sigmas: dict | None = None           # the comfort Gaussian's (default Vega's)
+    goal: str = "polar"                  # "polar" (distance, bearing) | "cartesian" (x ahead, y left)
 
     def __post_init__(self):
         if self.pedestrians < 1 or self.poses < 2 or len(self.image_size) != 2 or min(self.image_size) < 1:
@@ -64,6 +68,8 @@ class ObservationConfig:
                              f"needed, got {self.pedestrians}, {self.poses}, {list(self.image_size)}")
         if self.predicted_poses is not None and not 0 <= self.predicted_poses < self.poses:
             raise ValueError(f"ObservationConfig: predicted_poses must be in [0, poses), got {self.predicted_poses}")
+        if self.goal not in GOAL_FORMS:
+            raise ValueError(f"ObservationConfig: goal must be one of {GOAL_FORMS}, got {self.goal!r}")
         if not self.comfort_threshold > 0 or self.comfort_steps < 0:
             raise ValueError(f"ObservationConfig: comfort_threshold > 0 and comfort_steps >= 0 needed, got "
                              f"{self.comfort_threshold}, {self.comfort_steps}")
@@ -80,13 +86,22 @@ def policy_space(policy: str, lidar, cfg: ObservationConfig, goal_bound: float) 
         raise ValueError(f"unknown policy {policy!r} (one of {', '.join(POLICIES)})")
     box = lambda lo, hi, shape: spaces.Box(np.float32(lo), np.float32(hi), shape, np.float32)
     obs = {"scans": box(0.0, lidar.range, (3, lidar.beams)),
-           "goal": box(-goal_bound, goal_bound, (2,)),
+           "goal": box(-goal_bound, goal_bound, (2,)) if cfg.goal == "cartesian" else
+           spaces.Box(np.array([0.0, -np.pi], np.float32), np.array([goal_bound, np.pi], np.float32)),
            "velocity": box(-np.inf, np.inf, (2,)),
            "position": box(-POSITION_BOUND, POSITION_BOUND, (2,))}
     if policy == "ewarenet":
         obs["gaits"] = box(0.0, 1.0, (cfg.pedestrians, 3, *map(int, cfg.image_size)))
         obs["gaits_mask"] = box(0.0, 1.0, (cfg.pedestrians,))
     return spaces.Dict(obs)
+
+
+def goal_input(goal_xy, form: str) -> np.ndarray:
+    """The robot-frame goal ``(x, y)`` as the policy reads it (``ObservationConfig.goal``)."""
+    g = np.asarray(goal_xy, dtype=np.float64)
+    if form == "cartesian":
+        return g.astype(np.float32)
+    return np.array([np.hypot(g[0], g[1]), np.arctan2(g[1], g[0])], np.float32)
 
 
 # --- comfort-shaped scans ---------------------------------------------------------------------------

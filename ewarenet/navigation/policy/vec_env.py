@@ -32,7 +32,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 from ewarenet.navigation.intent import IntentPrediction
 from ewarenet.navigation.policy.actions import PolicyActions
 from ewarenet.navigation.policy.observation import (POLICIES, ObservationConfig, comfort_scan, gait_images,
-                                                    policy_space)
+                                                    goal_input, policy_space)
 from ewarenet.navigation.policy.world_wrappers import ScenarioSwitch, WorldSlots
 from ewarenet.navigation.predictors import IntentPredictor
 from ewarenet.navigation.scenario import _merge, load_scenario
@@ -136,6 +136,7 @@ class PolicyVecEnv(VecEnvWrapper):
             scans = world["scans"]
         obs = {"scans": np.asarray(scans, np.float32).copy()}
         obs.update({k: np.asarray(world[k], np.float32) for k in LOW_DIM})
+        obs["goal"] = goal_input(world["goal"], self.config.goal)
         if self.policy == "ewarenet":
             obs["gaits"], obs["gaits_mask"] = gait_images(world, forecast, self.config, self.intent.fps,
                                                           self.intent.model_fps, self.intent.T_pred)
