@@ -70,4 +70,9 @@ def test_reward_terms_are_summed_per_episode_and_logged(tmp_path):
     # episode sums: env 0 (16, 0, -0.1, 0); env 1 (1.2, -15, 0, -2.5), 1 turn
     assert v["reward/goal"] == pytest.approx(8.6) and v["reward/collision"] == pytest.approx(-7.5)
     assert v["reward/turn"] == pytest.approx(-0.05) and v["reward/emotion"] == pytest.approx(-1.25)
-    assert v["reward/emotion_turns"] == pytest.approx(0.5)
+    assert v["reward/emotion_turns"] == pytest.approx(0.5) and "reward/comfort" not in v    # off: not logged
+    with_comfort = step(1.0)
+    with_comfort["reward_terms"]["comfort"] = -0.1
+    feed(cb, [True, True], [with_comfort, with_comfort])
+    cb.on_rollout_end()
+    assert model.logger.name_to_value["reward/comfort"] == pytest.approx(-0.1)

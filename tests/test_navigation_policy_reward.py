@@ -104,3 +104,21 @@ def test_grid_start_and_goal_lie_in_two_different_cells():
     np.testing.assert_array_equal(first[0], env.pos)
     with pytest.raises(ValueError, match="robot.grid must be 0"):
         SocialNavEnv("policy_empty", robot={"grid": 1})
+
+
+def test_the_optional_comfort_term_is_off_by_default_and_reported_apart():
+    env = world(rate=0.0)
+    place(env, 0, [0.0, 0.8])
+    t, _ = step(env, 0.0, 0.0)
+    assert "comfort" not in t
+    on = SocialNavEnv("empty", robot={"start": [0, 0], "goal": [4, 0], "jitter": 0.0},
+                      crowd={"n": 2, "speed": STILL, "speed_jitter": 0.0, "reacts_to_robot": False,
+                             "flows": [{"start": [-5, 3, -3, 5], "goal": [3, 3, 5, 5]}]},
+                      reaction={"rate": 0.0}, reward={"comfort": -1.0})
+    on.reset(seed=0)
+    on.crowd.vel[:] = 0.0
+    place(on, 0, [0.0, 0.8]), place(on, 1, [0.0, -2.0])      # one inside its comfort radius, one outside
+    _, reward, *_, info = on.step([0.0, 0.0])
+    t = info["reward_terms"]
+    assert t["comfort"] == pytest.approx(-0.1) and t["emotion"] == 0.0     # -1 per second x 0.1 s x 1 pedestrian
+    assert reward == t["goal"] + t["collision"] + t["turn"] + t["emotion"] + t["comfort"]

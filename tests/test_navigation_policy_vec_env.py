@@ -96,6 +96,10 @@ def test_a_scenario_with_another_lidar_or_no_model_is_refused(library):
         "policy_empty"), "policy_empty")
     with pytest.raises(ValueError, match="scenario wide: lidar .* differs"):
         wide.set_scenario("wide")
+    slow = ScenarioSwitch(lambda name: _MakeWorld({"dt": 0.2} if name == "slow" else {}, 16)("policy_empty"),
+                          "policy_empty")
+    with pytest.raises(ValueError, match="scenario slow: dt 0.2 differs"):
+        slow.set_scenario("slow")
     with pytest.raises(FileNotFoundError, match="no scenario file"):
         set_scenario(make_vec_env("crowdmove", "policy_empty", 1, seed=0), "no_such_scenario")
     with pytest.raises(ValueError, match="needs an intent model"):

@@ -115,13 +115,16 @@ class Reaction:
 
 @dataclass(frozen=True)
 class Reward:
-    """The paper's r_g + r_c + r_w + r_e (its constants)."""
+    """The paper's r_g + r_c + r_w + r_e (its constants), and an optional comfort-space term of ours
+    (not the paper's; off by default): ``comfort`` per second per pedestrian whose true comfort
+    radius the robot is inside (e.g. -1.0), reported as its own term."""
     arrival: float = 15.0
     goal_weight: float = 2.5
     collision: float = -15.0
     turn_weight: float = -0.1
     turn_threshold: float = 0.7
     emotion: float = -2.5
+    comfort: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -44,7 +44,8 @@ distance as that emotion does. Reward: the paper's ``r_g + r_c + r_w + r_e`` (``
 ``r_e`` is charged once per pedestrian that turned from happy / neutral to angry / sad this step
 (the paper: "when a pedestrian's emotion changes from non-negative to Angry or Sad");
 ``info["reward_terms"]`` holds the four terms of the step (``goal``, ``collision``, ``turn``,
-``emotion``; the reward is their sum) and ``info["emotion_turns"]`` the pedestrians turned. Episodes end on arrival (within
+``emotion``, and ``comfort`` where ``reward.comfort`` switches our optional comfort-space term on;
+the reward is their sum) and ``info["emotion_turns"]`` the pedestrians turned. Episodes end on arrival (within
 ``robot.goal_tolerance``), on a collision (discs touching a person, or the robot's disc touching
 an obstacle; a collision outranks arrival) and are truncated after ``max_steps``; ``info["outcome"]``
 names the end and ``episode()`` returns the record the metrics read.
@@ -317,15 +318,20 @@ class SocialNavEnv(gymnasium.Env):
         ``collision`` r_c, ``turn`` r_w = turn_weight |w| where |w| > turn_threshold, ``emotion``
         r_e = emotion x the pedestrians turned negative this step."""
         rw = self.scenario.reward
-        return {"goal": float(rw.arrival if self.outcome == "success" else rw.goal_weight * (before - after)),
-                "collision": float(rw.collision if self.outcome in ("collision_person", "collision_obstacle") else 0.0),
-                "turn": float(rw.turn_weight * abs(w) if abs(w) > rw.turn_threshold else 0.0),
-                "emotion": float(rw.emotion * self._turned)}
+        terms = {"goal": float(rw.arrival if self.outcome == "success" else rw.goal_weight * (before - after)),
+                 "collision": float(rw.collision if self.outcome in ("collision_person", "collision_obstacle") else 0.0),
+                 "turn": float(rw.turn_weight * abs(w) if abs(w) > rw.turn_threshold else 0.0),
+                 "emotion": float(rw.emotion * self._turned)}
+        if rw.comfort:          # the optional comfort-space term (ours), only where it is switched on
+            inside = int((length(self.crowd.pos - self.pos) < self.comfort).sum()) if len(self.crowd) else 0
+            terms["comfort"] = float(rw.comfort * self.scenario.dt * inside)
+        return terms
 
     @staticmethod
     def _reward(terms: dict) -> float:
         # summed in a fixed order, so the reward is exactly the sum of info["reward_terms"] in that order
-        return float(terms["goal"] + terms["collision"] + terms["turn"] + terms["emotion"])
+        total = terms["goal"] + terms["collision"] + terms["turn"] + terms["emotion"]
+        return float(total + terms["comfort"] if "comfort" in terms else total)
 
     # --- sensing -----------------------------------------------------------------------------
     def _scan(self) -> np.ndarray:

@@ -9,8 +9,9 @@
   prints each change. ``state_dict()`` / ``load_state_dict()`` carry the stage across a resume.
 - ``RewardTermsCallback()``: per finished episode the sum of each reward term
   (``info["reward_terms"]``), logged as ``reward/goal``, ``reward/collision``, ``reward/turn``,
-  ``reward/emotion`` (means over the episodes that ended since the last log), and
-  ``reward/emotion_turns`` (pedestrians turned negative per episode).
+  ``reward/emotion`` (means over the episodes that ended since the last log), ``reward/comfort``
+  where the optional comfort-space term is on, and ``reward/emotion_turns`` (pedestrians turned
+  negative per episode).
 """
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from ewarenet.navigation.policy.vec_env import set_scenario
 
-TERMS = ("goal", "collision", "turn", "emotion")
+TERMS = ("goal", "collision", "turn", "emotion", "comfort")     # comfort: only where switched on
 
 
 class CurriculumCallback(BaseCallback):
@@ -94,6 +95,7 @@ class RewardTermsCallback(BaseCallback):
         super().__init__(verbose)
         self._running: np.ndarray | None = None        # (n_envs, terms + 1) sums of the running episodes
         self._finished: list[np.ndarray] = []
+        self._comfort = False                           # whether the comfort term was ever reported
 
     def _on_step(self) -> bool:
         infos, dones = self.locals["infos"], self.locals["dones"]
@@ -102,7 +104,8 @@ class RewardTermsCallback(BaseCallback):
         for i, (done, info) in enumerate(zip(dones, infos)):
             terms = info.get("reward_terms")
             if terms is not None:
-                self._running[i, :-1] += [terms[k] for k in TERMS]
+                self._running[i, :-1] += [terms.get(k, 0.0) for k in TERMS]
+                self._comfort |= "comfort" in terms
                 self._running[i, -1] += info.get("emotion_turns", 0)
             if done:
                 self._finished.append(self._running[i].copy())
@@ -114,6 +117,7 @@ class RewardTermsCallback(BaseCallback):
             return
         mean = np.mean(self._finished, axis=0)
         for k, v in zip(TERMS, mean[:-1]):
-            self.logger.record(f"reward/{k}", float(v))
+            if k != "comfort" or self._comfort:
+                self.logger.record(f"reward/{k}", float(v))
         self.logger.record("reward/emotion_turns", float(mean[-1]))
         self._finished = []

@@ -83,10 +83,11 @@ class ScenarioSwitch(gymnasium.Wrapper):
                                  f"{None if have is None else list(have.shape)}, the first scenario "
                                  f"{self.scenario_name}'s {list(space.shape)} (lidar beams, observation.history, "
                                  f"body.window and body.library must stay the same across scenarios)")
-        lidar, have = self.env.unwrapped.scenario.lidar, env.unwrapped.scenario.lidar
-        if have != lidar:
-            raise ValueError(f"scenario {scenario}: lidar {have} differs from the first scenario "
-                             f"{self.scenario_name}'s {lidar} (the policy reads the same beams throughout)")
+        first, new = self.env.unwrapped.scenario, env.unwrapped.scenario
+        for key, a, b in (("lidar", first.lidar, new.lidar), ("dt", first.dt, new.dt)):
+            if a != b:
+                raise ValueError(f"scenario {scenario}: {key} {b} differs from the first scenario "
+                                 f"{self.scenario_name}'s {a} (the policy reads the same beams at the same rate)")
         if self._pending is not None:
             self._pending[1].close()
         self._pending = (scenario, env)
