@@ -70,3 +70,21 @@ def test_policy_kwargs_and_a_ppo_update(tmp_path):
     assert action.shape == (2, 2)
     with pytest.raises(ValueError, match="unknown policy"):
         policy_kwargs("dwa")
+
+
+def test_byte_images_read_as_their_float_counterparts(tmp_path):
+    lib = gait_library(tmp_path / "gaits.npz")
+    kw = dict(intent=CountingIntent(), library=lib, world_overrides={"lidar": {"fov_deg": 360.0, "range": 30.0}})
+    floats = make_vec_env("ewarenet", "policy_crowd", 1, seed=2, **kw)
+    kw["intent"] = CountingIntent()
+    bytes_ = make_vec_env("ewarenet", "policy_crowd", 1, seed=2, observation={"image_dtype": "uint8"}, **kw)
+    a, b = floats.reset(), bytes_.reset()
+    assert b["gaits"].dtype == np.uint8 and bytes_.observation_space["gaits"].dtype == np.uint8
+    np.testing.assert_array_equal(b["gaits"], np.round(a["gaits"] * 255).astype(np.uint8))
+    torch.manual_seed(0)
+    fa = EWareNetExtractor(floats.observation_space).eval()
+    fb = EWareNetExtractor(bytes_.observation_space).eval()
+    fb.load_state_dict(fa.state_dict())
+    ta, tb = obs_as_tensor(a, "cpu"), obs_as_tensor(b, "cpu")
+    tb = {k: v.float() for k, v in tb.items()}                  # what SB3's preprocessing hands over
+    torch.testing.assert_close(fb(tb), fa(ta), atol=5e-3, rtol=0)

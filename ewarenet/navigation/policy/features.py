@@ -11,7 +11,10 @@
   averaged over the slots the mask marks (zeros where none). The paper's size is
   ``traj_channels=(16, 32, 64, 64), traj_kernel=5`` on 244 x 244 images; the CPU default is two
   3x3 blocks ``(8, 16)`` on 16 x 16 (fewer and smaller: the image holds 18 x 16 numbers);
-- the low-dimensional inputs ``goal`` (metres), ``velocity``, ``position`` concatenated as they are.
+- the low-dimensional inputs ``goal``, ``velocity``, ``position`` concatenated as they are.
+
+Gait images stored as bytes (``ObservationConfig.image_dtype="uint8"``) are divided by 255 here
+(SB3 leaves a 4-D box alone: it is no image space to it).
 
 ``EWareNetExtractor`` = [f_enc, f_traj, goal, velocity, position]; ``CrowdMoveExtractor`` =
 [f_enc, goal, velocity, position].
@@ -19,6 +22,7 @@
 from __future__ import annotations
 
 import gymnasium
+import numpy as np
 import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
@@ -99,9 +103,12 @@ class EWareNetExtractor(BaseFeaturesExtractor):
         super().__init__(observation_space, lidar_features + traj_features + _low_dim_size(observation_space))
         self.f_enc = LidarEncoder(scans.shape[1], float(scans.high.max()), tuple(lidar_channels), lidar_features)
         self.f_traj = TrajectoryEncoder(gaits.shape[2:], tuple(traj_channels), int(traj_kernel), traj_features)
+        # images stored as bytes (ObservationConfig.image_dtype="uint8") come in 0..255: scaled to [0, 1] here
+        self.image_scale = 1.0 / 255.0 if gaits.dtype == np.uint8 else 1.0
 
     def forward(self, obs: dict) -> torch.Tensor:
-        return torch.cat([self.f_enc(obs["scans"]), self.f_traj(obs["gaits"], obs["gaits_mask"]), _low_dim(obs)], dim=1)
+        images = obs["gaits"] * self.image_scale
+        return torch.cat([self.f_enc(obs["scans"]), self.f_traj(images, obs["gaits_mask"]), _low_dim(obs)], dim=1)
 
 
 EXTRACTORS = {"ewarenet": EWareNetExtractor, "crowdmove": CrowdMoveExtractor}

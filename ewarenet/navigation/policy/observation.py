@@ -21,7 +21,10 @@ EWareNet (``policy="ewarenet"``), a ``gymnasium.spaces.Dict`` of float32 boxes:
   resampled to the artifact's rate, as ``IntentModel`` feeds it) followed by ``predicted_poses`` of
   intent.pt's forecast (default ``min(T_pred, poses // 2)``), all in the robot frame (gait axes),
   embedded by ``ewarenet.contract.gait_to_image`` / 255 with ``length = poses`` and, by default,
-  *without* root-centring (the root path, which the forecast adds, stays in the image);
+  *without* root-centring (the root path, which the forecast adds, stays in the image). With
+  ``image_dtype="uint8"`` the images are stored as 0..255 bytes instead (a quarter of the memory:
+  SB3's rollout buffer keeps every observation, 1.4 MB per world step at 244 x 244 x K = 8 in
+  bytes, 5.7 MB in float32); the extractors divide by 255 themselves;
 - ``gaits_mask`` (K,): 1 where slot k holds a pedestrian (zero images elsewhere);
 - ``goal`` (2,): the goal relative to the robot, by default in polar form as CrowdMove feeds it,
   ``(distance in metres, bearing in radians, counter-clockwise from ahead)``; ``goal="cartesian"``:
@@ -61,6 +64,7 @@ class ObservationConfig:
     comfort_steps: int = 2               # predicted positions carrying a contour, besides the present one
     sigmas: dict | None = None           # the comfort Gaussian's (default Vega's)
     goal: str = "polar"                  # "polar" (distance, bearing) | "cartesian" (x ahead, y left)
+    image_dtype: str = "float32"         # "float32" (in [0, 1]) | "uint8" (0..255, a quarter of the memory)
 
     def __post_init__(self):
         if self.pedestrians < 1 or self.poses < 2 or len(self.image_size) != 2 or min(self.image_size) < 1:
@@ -68,6 +72,8 @@ class ObservationConfig:
                              f"needed, got {self.pedestrians}, {self.poses}, {list(self.image_size)}")
         if self.predicted_poses is not None and not 0 <= self.predicted_poses < self.poses:
             raise ValueError(f"ObservationConfig: predicted_poses must be in [0, poses), got {self.predicted_poses}")
+        if self.image_dtype not in ("float32", "uint8"):
+            raise ValueError(f"ObservationConfig: image_dtype must be 'float32' or 'uint8', got {self.image_dtype!r}")
         if self.goal not in GOAL_FORMS:
             raise ValueError(f"ObservationConfig: goal must be one of {GOAL_FORMS}, got {self.goal!r}")
         if not self.comfort_threshold > 0 or self.comfort_steps < 0:
@@ -91,7 +97,8 @@ def policy_space(policy: str, lidar, cfg: ObservationConfig, goal_bound: float) 
            "velocity": box(-np.inf, np.inf, (2,)),
            "position": box(-POSITION_BOUND, POSITION_BOUND, (2,))}
     if policy == "ewarenet":
-        obs["gaits"] = box(0.0, 1.0, (cfg.pedestrians, 3, *map(int, cfg.image_size)))
+        shape = (cfg.pedestrians, 3, *map(int, cfg.image_size))
+        obs["gaits"] = box(0.0, 1.0, shape) if cfg.image_dtype == "float32" else spaces.Box(0, 255, shape, np.uint8)
         obs["gaits_mask"] = box(0.0, 1.0, (cfg.pedestrians,))
     return spaces.Dict(obs)
 
@@ -203,11 +210,12 @@ def nearest(present, k: int) -> np.ndarray:
 
 
 def gait_images(raw: dict, forecast, cfg: ObservationConfig, fps: float, model_fps: float, T_pred: int):
-    """f_traj's ``(K, 3, H, W)`` images in [0, 1] and ``(K,)`` mask for one world observation."""
+    """f_traj's ``(K, 3, H, W)`` images (in [0, 1], or 0..255 bytes with ``image_dtype="uint8"``) and
+    ``(K,)`` mask for one world observation."""
     K, (H, W) = cfg.pedestrians, map(int, cfg.image_size)
     images, mask = np.zeros((K, 3, H, W), np.float32), np.zeros(K, np.float32)
     if not len(forecast):
-        return images, mask
+        return images.astype(cfg.image_dtype), mask
     pick = nearest(forecast.present, K)
     observed = np.asarray(raw["gaits"], dtype=np.float32)[forecast.index[pick]]
     # anchored as the forecast: the tracker's present position is the newest root's ground point
@@ -220,4 +228,7 @@ def gait_images(raw: dict, forecast, cfg: ObservationConfig, fps: float, model_f
     poses = trajectory_poses(observed + shift3, fps, model_fps, predicted, n_obs, n_pred)
     images[:len(pick)] = gait_to_image(poses, (H, W), length=cfg.poses, center_root=cfg.center_root) / 255.0
     mask[:len(pick)] = 1.0
-    return np.clip(images, 0.0, 1.0), mask
+    images = np.clip(images, 0.0, 1.0)
+    if cfg.image_dtype == "uint8":
+        return np.round(images * 255.0).astype(np.uint8), mask
+    return images, mask
