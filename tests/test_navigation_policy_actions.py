@@ -26,3 +26,19 @@ def test_the_wrapper_drives_the_world_with_its_limits():
     assert obs["velocity"].tolist() == pytest.approx([0.8, -0.5])
     obs, *_ = env.step(np.array([-1.0, 0.5], np.float32))
     assert obs["velocity"].tolist() == pytest.approx([0.0, 0.25])
+
+
+def test_each_training_world_passes_gymnasiums_checker():
+    import warnings
+
+    from gymnasium.utils.env_checker import check_env
+
+    from ewarenet.navigation.policy.vec_env import _MakeWorld
+    from ewarenet.navigation.policy.world_wrappers import ScenarioSwitch
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(ScenarioSwitch(_MakeWorld({}, 16), "policy_crowd"))
+    # what remains: the checker's notes on wrappers and render modes, nothing about the spaces or values
+    assert [str(w.message) for w in caught if "different from the unwrapped" not in str(w.message)
+            and "render modes" not in str(w.message)] == []

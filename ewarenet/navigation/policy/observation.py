@@ -13,7 +13,7 @@ EWareNet (``policy="ewarenet"``), a ``gymnasium.spaces.Dict`` of float32 boxes:
   a quadratic in the beam's range). With the default threshold 0.7 a neutral pedestrian facing the
   robot (C = 0.92 m) gets a contour 1.0 m to its sides (about its true comfort radius, where the
   world's reaction starts), 1.5 m ahead and 0.75 m behind; a sad one (C = 1.13 m) 1.3 / 2.0 /
-  1.0 m, a happy one (C = 0.90 m) 0.96 / 1.4 / 0.72 m; one whose ``C_i`` is below the threshold
+  1.0 m, a happy one (C = 0.90 m) 0.95 / 1.4 / 0.71 m; one whose ``C_i`` is below the threshold
   (seen from the side or behind: ``v_g`` 0.5 or 0) none. A robot already inside a contour reads 0
   on the beams pointing towards that pedestrian (the others ignore the contour): it is intruding;
 - ``gaits`` (K, 3, H, W) in [0, 1]: f_traj's input, for the K nearest visible pedestrians (by their
@@ -94,7 +94,7 @@ def policy_space(policy: str, lidar, cfg: ObservationConfig, goal_bound: float) 
     obs = {"scans": box(0.0, lidar.range, (3, lidar.beams)),
            "goal": box(-goal_bound, goal_bound, (2,)) if cfg.goal == "cartesian" else
            spaces.Box(np.array([0.0, -np.pi], np.float32), np.array([goal_bound, np.pi], np.float32)),
-           "velocity": box(-np.inf, np.inf, (2,)),
+           "velocity": box(-POSITION_BOUND, POSITION_BOUND, (2,)),      # [v, w]: any robot's limits
            "position": box(-POSITION_BOUND, POSITION_BOUND, (2,))}
     if policy == "ewarenet":
         shape = (cfg.pedestrians, 3, *map(int, cfg.image_size))

@@ -17,6 +17,8 @@ from gymnasium import spaces
 
 from ewarenet.navigation.policy.observation import POSITION_BOUND
 
+FAR = 1e4                # metres: a bound no world's goal, window or gait reaches
+
 
 class WorldSlots(gymnasium.ObservationWrapper):
     """``slots`` pedestrian slots: fewer in the world are padded (never visible), more keep the
@@ -28,7 +30,7 @@ class WorldSlots(gymnasium.ObservationWrapper):
             raise ValueError(f"WorldSlots: slots must be >= 1, got {slots}")
         self.slots = int(slots)
         inner = env.observation_space
-        free = lambda shape: spaces.Box(-np.inf, np.inf, shape, np.float32)
+        free = lambda shape: spaces.Box(-FAR, FAR, shape, np.float32)       # any scenario's values fit
         obs = {"scans": inner["scans"], "goal": free((2,)), "velocity": inner["velocity"],
                "pedestrians": free((self.slots, *inner["pedestrians"].shape[1:])),
                "pedestrians_visible": spaces.MultiBinary(self.slots),
