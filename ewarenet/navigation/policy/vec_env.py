@@ -22,7 +22,6 @@ world's 0.3 m), EWareNet's worlds get bodies from ``library`` at the intent mode
 """
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -113,8 +112,11 @@ class PolicyVecEnv(VecEnvWrapper):
             self.intent_calls += 1
         out, start = [], 0
         for w, n in zip(worlds, counts):
-            rows = None if not n else IntentPrediction(*(getattr(pred, f.name)[start:start + n] if f.name != "dt"
-                                                        else pred.dt for f in dataclasses.fields(IntentPrediction)))
+            rows = None
+            if n:
+                part = slice(start, start + n)
+                rows = IntentPrediction(pred.emotion_probs[part], pred.view_group_probs[part], pred.future[part],
+                                        pred.future_xy[part], pred.dt)
             start += n
             predictor = IntentPredictor(_Rows(rows, self.intent.T_pred, self.intent.model_fps))
             predictor.dt_world = self.dt
