@@ -19,6 +19,12 @@ World settings for the policy (``make_vec_env``; ``world_overrides`` win over th
 world's 0.3 m), EWareNet's worlds get bodies from ``library`` at the intent model's ``fps`` and
 ``window`` (as the benchmark builds them), CrowdMove's train without the emotion term
 (``reward.emotion = 0``: the issue's baseline).
+
+Measured (CrowdMove, ``policy_empty``, 4 worlds, seed 0, PPO n_steps 256 / batch 256 / 4 epochs /
+lr 3e-4, this shared 2-core CPU): at xi = 0.1 m with rewards normalised (``VecNormalize``,
+rewards only) the rolling success over the last 100 episodes was 42 % after 49k steps, 80 % after
+74k, 90 % after 90k; without reward normalisation 19 % after 37k (at 0.3 m: 53 % after 37k). A
+straight-to-goal controller succeeds in every episode there, so the world is solvable at 0.1 m.
 """
 from __future__ import annotations
 
