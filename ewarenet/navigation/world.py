@@ -34,11 +34,18 @@ which the metrics skip. Replayed people do not react to the robot; the emotion r
 changes their emotion and comfort radius (not their path). ``obstacle_jitter`` shifts every
 obstacle per reset: ``env.scenario`` is then that episode's map (planners read it at their reset).
 
+Start and goal: ``robot.start`` / ``robot.goal`` +- ``robot.jitter``, or with ``robot.grid`` = g > 0
+(the paper's training maps: a 6 x 6 grid) uniform points in two different cells of the arena's
+g x g division; either way redrawn until clear of the obstacles.
+
 Emotion reaction (``scenario.Reaction``, seeded by the episode): a happy or neutral pedestrian
 whose comfort radius the robot is inside may turn angry or sad, and then walks and keeps its
 distance as that emotion does. Reward: the paper's ``r_g + r_c + r_w + r_e`` (``scenario.Reward``);
 ``r_e`` is charged once per pedestrian that turned from happy / neutral to angry / sad this step
-(the paper: "when a pedestrian's emotion changes from non-negative to Angry or Sad"). Episodes end on arrival (within
+(the paper: "when a pedestrian's emotion changes from non-negative to Angry or Sad");
+``info["reward_terms"]`` holds the four terms of the step (``goal``, ``collision``, ``turn``,
+``emotion``, and ``comfort`` where ``reward.comfort`` switches our optional comfort-space term on;
+the reward is their sum) and ``info["emotion_turns"]`` the pedestrians turned. Episodes end on arrival (within
 ``robot.goal_tolerance``), on a collision (discs touching a person, or the robot's disc touching
 an obstacle; a collision outranks arrival) and are truncated after ``max_steps``; ``info["outcome"]``
 names the end and ``episode()`` returns the record the metrics read.
@@ -141,8 +148,12 @@ class SocialNavEnv(gymnasium.Env):
         if self._replay is not None:         # start clear of the pedestrians present at state 0
             first = self._replay.slot_xy[self._replay.history - 1]
             people = [(p, s.crowd.radius) for p in first[np.isfinite(first[:, 0])]]
-        self.pos = self._free_point(near(r.start), r.radius, "robot.start", people)
-        self.goal = self._free_point(near(r.goal), r.radius, "robot.goal")
+        if r.grid:
+            self.pos = self._free_point(self._cell_point(rng), r.radius, "robot.start (robot.grid)", people)
+            self.goal = self._free_point(self._cell_point(rng, self._cell_of(self.pos)), r.radius, "robot.goal (robot.grid)")
+        else:
+            self.pos = self._free_point(near(r.start), r.radius, "robot.start", people)
+            self.goal = self._free_point(near(r.goal), r.radius, "robot.goal")
         d = self.goal - self.pos
         self.heading = float(np.arctan2(d[1], d[0]) if r.heading is None else r.heading)
         self.velocity = np.zeros(2)
@@ -165,6 +176,23 @@ class SocialNavEnv(gymnasium.Env):
         self.steps, self.outcome = 0, None
         self._record = {"robot": [self.pos.copy()], "people": [self.crowd.pos.copy()], "comfort": [self.comfort.copy()]}
         return self._observe(), self._info()
+
+    def _cell_point(self, rng: np.random.Generator, exclude: int | None = None):
+        """A draw: a uniform point in a uniformly drawn cell of the arena's ``robot.grid`` x
+        ``robot.grid`` division, other than cell ``exclude``."""
+        g, (x0, y0, x1, y1) = self.scenario.robot.grid, self.scenario.arena
+        def draw():
+            cell = int(rng.integers(g * g - (exclude is not None)))
+            cell += exclude is not None and cell >= exclude
+            i, j = divmod(cell, g)
+            return np.array([x0 + (j + rng.random()) * (x1 - x0) / g, y0 + (i + rng.random()) * (y1 - y0) / g])
+        return draw
+
+    def _cell_of(self, p) -> int:
+        g, (x0, y0, x1, y1) = self.scenario.robot.grid, self.scenario.arena
+        j = min(max(int((p[0] - x0) / (x1 - x0) * g), 0), g - 1)
+        i = min(max(int((p[1] - y0) / (y1 - y0) * g), 0), g - 1)
+        return i * g + j
 
     def _free_point(self, draw, clearance: float, key: str, bodies=()) -> np.ndarray:
         """A drawn point clear of the obstacles by ``clearance`` and of ``bodies`` ((centre, radius)
@@ -245,10 +273,12 @@ class SocialNavEnv(gymnasium.Env):
         self.outcome = self._outcome(after)
         for key, value in (("robot", self.pos), ("people", self.crowd.pos), ("comfort", self.comfort)):
             self._record[key].append(value.copy())
-        reward = self._reward(before, after, w)
+        terms = self._reward_terms(before, after, w)
         terminated = self.outcome in ("success", "collision_person", "collision_obstacle")
         truncated = self.outcome == "timeout"
-        return self._observe(), reward, terminated, truncated, self._info()
+        info = self._info()
+        info["reward_terms"], info["emotion_turns"] = terms, self._turned
+        return self._observe(), self._reward(terms), terminated, truncated, info
 
     def _react(self) -> None:
         """The emotion reaction (``scenario.Reaction``): seeded by the episode's generator. A
@@ -282,12 +312,26 @@ class SocialNavEnv(gymnasium.Env):
             return "success"
         return "timeout" if self.steps >= s.max_steps else None
 
-    def _reward(self, before: float, after: float, w: float) -> float:
+    def _reward_terms(self, before: float, after: float, w: float) -> dict:
+        """The paper's four terms, each on its own (``info["reward_terms"]``; their sum is the reward):
+        ``goal`` r_g = arrival on success else goal_weight x the decrease in distance to the goal,
+        ``collision`` r_c, ``turn`` r_w = turn_weight |w| where |w| > turn_threshold, ``emotion``
+        r_e = emotion x the pedestrians turned negative this step."""
         rw = self.scenario.reward
-        r_g = rw.arrival if self.outcome == "success" else rw.goal_weight * (before - after)
-        r_c = rw.collision if self.outcome in ("collision_person", "collision_obstacle") else 0.0
-        r_w = rw.turn_weight * abs(w) if abs(w) > rw.turn_threshold else 0.0
-        return float(r_g + r_c + r_w + rw.emotion * self._turned)     # pedestrians turned negative this step
+        terms = {"goal": float(rw.arrival if self.outcome == "success" else rw.goal_weight * (before - after)),
+                 "collision": float(rw.collision if self.outcome in ("collision_person", "collision_obstacle") else 0.0),
+                 "turn": float(rw.turn_weight * abs(w) if abs(w) > rw.turn_threshold else 0.0),
+                 "emotion": float(rw.emotion * self._turned)}
+        if rw.comfort:          # the optional comfort-space term (ours), only where it is switched on
+            inside = int((length(self.crowd.pos - self.pos) < self.comfort).sum()) if len(self.crowd) else 0
+            terms["comfort"] = float(rw.comfort * self.scenario.dt * inside)
+        return terms
+
+    @staticmethod
+    def _reward(terms: dict) -> float:
+        # summed in a fixed order, so the reward is exactly the sum of info["reward_terms"] in that order
+        total = terms["goal"] + terms["collision"] + terms["turn"] + terms["emotion"]
+        return float(total + terms["comfort"] if "comfort" in terms else total)
 
     # --- sensing -----------------------------------------------------------------------------
     def _scan(self) -> np.ndarray:
