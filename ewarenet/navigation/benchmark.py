@@ -78,7 +78,7 @@ def run_job(job: dict) -> dict:
         rows.append({"scenario": job["scenario_label"], "method": job["method"], "seed": seed,
                      **episode_metrics(ep), "emotion_turns": float(turned),
                      "wall_s": time.perf_counter() - t0, "steps": float(len(ep.robot_xy) - 1),
-                     "note": spec["label"]})
+                     "note": getattr(planner, "label", None) or spec["label"]})   # learned: + its budget
         if steps is not None:
             steps.append(_snapshot(None, obs, info))
             trace = {"episode": ep, "steps": steps, "emotion": info["emotion"].copy(), "seed": seed}

@@ -7,6 +7,8 @@ A method file is plain YAML (like the scenarios):
     params: {horizon: 2.0}       # the class's keyword arguments
     label: "..."                 # optional: what the table says about it
 
+Kind ``learned`` (``ppo_ewarenet``, ``ppo_crowdmove``): a trained PPO policy's ``policy.pt``
+(``params.path``, null: the newest of ``params.policy``); its row's label adds the training budget.
 ``needs_intent(spec)`` says whether the method reads ``intent.pt`` (then the world must give the
 pedestrians bodies, ``observation["gaits"]``). Planner modules are imported when built, so a method
 whose dependency is missing (``ompl``) fails when it is asked for, naming the package.
@@ -26,6 +28,7 @@ KINDS = {
     "social_force": "ewarenet.navigation.reactive:SocialForceRobot",
     "rrt": "ewarenet.navigation.sampling_based:RRTPlanner",
     "prm": "ewarenet.navigation.sampling_based:PRMPlanner",
+    "learned": "ewarenet.navigation.policy.planner:LearnedPolicy",    # PPO's policy.pt (torch)
 }
 PREDICTORS = ("intent", "intent_uniform", "intent_cv_paths", "constant_velocity")
 _KEYS = {"kind", "predictor", "params", "label"}
@@ -58,6 +61,8 @@ def load_method(name: str, overrides: dict | None = None) -> dict:
 
 
 def needs_intent(spec: dict) -> bool:
+    if spec.get("kind") == "learned":               # the ewarenet policy calls intent.pt as its training did
+        return (spec.get("params") or {}).get("policy") == "ewarenet"
     return spec.get("predictor") in ("intent", "intent_uniform", "intent_cv_paths")
 
 
@@ -69,6 +74,10 @@ def build(spec: dict, intent_model=None, scenario=None):
     params = dict(spec["params"])
     if spec.get("predictor"):
         params["predictor"] = _predictor(spec, intent_model, scenario)
+    if spec["kind"] == "learned":
+        if needs_intent(spec) and intent_model is None:
+            raise ValueError(f"method {spec['name']} reads intent.pt: give the benchmark an artifact")
+        params["intent"] = intent_model
     return factory(**params)
 
 

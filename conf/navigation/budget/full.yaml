@@ -1,0 +1,18 @@
+# @package _global_
+# The paper-sized run for a GPU or many cores: vec=subproc (forkserver), the paper's RMSProp
+# (lr 4e-5, eps 5e-5) and 244 x 244 gait images. Budget in steps; wall time: README (an estimate).
+total_timesteps: 5000000
+n_envs: 16
+vec: subproc
+image_size: [244, 244]
+pedestrians: 8
+stages: [empty, obstacles, crossing, dense]
+success_threshold: 0.8
+success_window: 200
+checkpoint_every: 100000
+normalize_reward: true
+optimizer: rmsprop
+optimizer_eps: 5.0e-5
+eval_episodes: 20
+ppo: {learning_rate: 4.0e-5, n_steps: 512, batch_size: 1024, n_epochs: 4, gamma: 0.99, gae_lambda: 0.95,
+      clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5}
