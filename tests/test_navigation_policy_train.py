@@ -14,7 +14,9 @@ pytest.importorskip("stable_baselines3")
 from ewarenet.navigation import methods  # noqa: E402
 from ewarenet.navigation.benchmark import run  # noqa: E402
 from ewarenet.navigation.policy.export import ExportedPolicy, _sample  # noqa: E402
-from ewarenet.navigation.policy.training import check_config, latest_checkpoint, resume_target, train  # noqa: E402
+from ewarenet.navigation.policy.planner import LearnedPolicy  # noqa: E402
+from ewarenet.navigation.policy.training import (check_config, intent_inputs, latest_checkpoint, make_env,  # noqa: E402
+                                                 resume_target, train)
 # tiny untrained intent.pt (T_obs 8, 30 fps), as the export writes it
 from tests.test_contract_loader import export_dir  # noqa: E402,F401
 
@@ -118,12 +120,12 @@ def test_learned_crowdmove_drives_the_benchmark(crowdmove_run, tmp_path):
 def test_learned_ewarenet_calls_the_intent_model(export_dir, tmp_path):  # noqa: F811
     from ewarenet.gait_library import write_gait_library
 
-    library = write_gait_library(tmp_path / "gait_library.npz", fps=30.0, per_emotion=1, seconds=2.0)
+    library = write_gait_library(tmp_path / "gait_library.npz", fps=30.0, per_emotion=1, seconds=4.0)
     cfg = tiny_cfg("ewarenet", tmp_path, total_timesteps=64, artifact=str(export_dir / "intent.pt"),
                    gait_library=str(library), stages=["crossing"])
     out = train(cfg, tmp_path / "run")
     m = out["model"].observation_space.spaces
-    assert "gaits" not in m and len(m) >= 3        # the policy's observation, not the world's
+    assert m["gaits"].shape == (2, 3, 4, 4) and "pedestrians" not in m     # the policy's observation, not the world's
     manifest = json.loads((tmp_path / "run" / "export" / "policy.json").read_text())
     assert manifest["intent_artifact"] == str(export_dir / "intent.pt") and manifest["policy"] == "ewarenet"
     spec = methods.load_method("ppo_ewarenet")
@@ -132,6 +134,24 @@ def test_learned_ewarenet_calls_the_intent_model(export_dir, tmp_path):  # noqa:
         methods.build({**spec, "params": {**spec["params"], "path": str(out["policy_path"])}}, None)
     (row,) = _bench(tmp_path, "ppo_ewarenet", out["policy_path"], export_dir / "intent.pt", library)
     assert row["steps"] > 0 and "64 training steps" in row["note"]
+
+    # the planner builds the policy's observation exactly as the training environment did
+    artifact, library, intent = intent_inputs(cfg)
+    venv = make_env(cfg, intent, library, "crossing", 1, 5)
+    planner = LearnedPolicy(out["policy_path"], "ewarenet", intent)
+    want = venv.reset()
+    world = venv.venv.envs[0].unwrapped
+    planner.reset(world)
+    rng = np.random.default_rng(0)
+    for step in range(4):
+        have = planner.observe(world._observe())
+        assert set(have) == set(want) and planner.builder.intent_calls == step + 1
+        for k in want:
+            np.testing.assert_array_equal(have[k], want[k], err_msg=k)
+        a = rng.uniform(-1, 1, (1, 2)).astype(np.float32)
+        want, _, done, _ = venv.step(a)
+        assert not done[0]
+    assert want["gaits_mask"].sum() > 0 and np.abs(want["gaits"]).sum() > 0     # people seen: f_traj has input
 
 
 def test_config_errors_are_named(tmp_path):

@@ -4,6 +4,7 @@ here (the one navigation subpackage allowed them), Hydra only in the entry point
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import os
@@ -11,6 +12,8 @@ import re
 import secrets
 import time
 from pathlib import Path
+
+from stable_baselines3.common.callbacks import BaseCallback
 
 log = logging.getLogger(__name__)
 POLICIES = ("ewarenet", "crowdmove")
@@ -97,7 +100,8 @@ def make_env(cfg: dict, intent, library, scenario, n_envs: int, seed: int):
     return make_vec_env(cfg["policy"]["name"], scenario, n_envs=n_envs, seed=seed, intent=intent,
                         library=str(library) if library else None, image_size=tuple(cfg["image_size"]),
                         pedestrians=int(cfg["pedestrians"]), world_overrides=cfg.get("world_overrides") or None,
-                        vec=cfg.get("vec", "dummy"))
+                        vec=cfg.get("vec", "dummy"), goal_tolerance=cfg.get("goal_tolerance"), slots=int(cfg["slots"]),
+                        observation=cfg.get("observation") or None)
 
 
 def ppo_kwargs(cfg: dict) -> dict:
@@ -124,8 +128,9 @@ def train(cfg: dict, run_dir: Path) -> dict:
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from ewarenet.navigation.policy.curriculum import Curriculum, RewardTermsLogger
+    from ewarenet.navigation.policy.curriculum import CurriculumCallback, RewardTermsCallback
     from ewarenet.navigation.policy.export import export_policy
+    from ewarenet.navigation.policy.vec_env import unwrap_policy_env
 
     check_config(cfg)
     torch.set_num_threads(int(cfg.get("threads", 1)))
@@ -142,9 +147,10 @@ def train(cfg: dict, run_dir: Path) -> dict:
         (run_dir / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     artifact, library, intent = intent_inputs(cfg)
     stages = list(cfg["stages"])
-    venv = make_env(cfg, intent, library, stages[0], int(cfg["n_envs"]), int(cfg["seed"]))
     progress_file = run_dir / "progress.json"
     progress = json.loads(progress_file.read_text()) if target is not None and progress_file.is_file() else {}
+    stage = int((progress.get("curriculum") or {}).get("stage", 0))        # a resumed run starts in its stage
+    venv = make_env(cfg, intent, library, stages[min(stage, len(stages) - 1)], int(cfg["n_envs"]), int(cfg["seed"]))
     if cfg.get("normalize_reward"):
         stats = ckpt.with_name(ckpt.name.replace("ppo_", "ppo_vecnormalize_").replace(".zip", ".pkl")) \
             if target is not None else None
@@ -160,29 +166,32 @@ def train(cfg: dict, run_dir: Path) -> dict:
         model = PPO("MultiInputPolicy", venv, seed=int(cfg["seed"]), tensorboard_log=tb, device="cpu", verbose=0,
                     **ppo_kwargs(cfg))
     remaining = int(cfg["total_timesteps"]) - model.num_timesteps
-    curriculum = Curriculum(stages, threshold=float(cfg["success_threshold"]), window=int(cfg["success_window"]),
-                            stage=int(progress.get("stage", 0)))
+    curriculum = CurriculumCallback(stages, threshold=float(cfg["success_threshold"]), window=int(cfg["success_window"]))
+    if progress.get("curriculum"):
+        curriculum.load_state_dict(progress["curriculum"])
     checkpoints = CheckpointCallback(max(int(cfg["checkpoint_every"]) // int(cfg["n_envs"]), 1),
                                      str(run_dir / "checkpoints"), name_prefix="ppo",
                                      save_vecnormalize=bool(cfg.get("normalize_reward")))
     t0, wall_before = time.time(), float(progress.get("wall_s", 0.0))
+    clock = lambda: wall_before + time.time() - t0
+    keeper = ProgressFile(progress_file, checkpoints.save_freq, clock, curriculum)
     if remaining > 0:
-        model.learn(remaining, callback=CallbackList([curriculum, RewardTermsLogger(), checkpoints]),
+        model.learn(remaining, callback=CallbackList([curriculum, RewardTermsCallback(), checkpoints, keeper]),
                     reset_num_timesteps=target is None, tb_log_name="PPO", progress_bar=False)
     else:
         log.info("%s: already at %d of %d steps", run_dir, model.num_timesteps, cfg["total_timesteps"])
-    wall = wall_before + time.time() - t0
-    steps = int(model.num_timesteps)
-    progress = {"steps": steps, "wall_s": wall, "stage": int(curriculum.stage),
-                "steps_per_s": steps / wall if wall > 0 else None}
-    progress_file.write_text(json.dumps(progress, indent=2) + "\n")
+    wall, steps = clock(), int(model.num_timesteps)
+    keeper.write(steps)
+    policy_env = unwrap_policy_env(venv)
     model.save(str(run_dir / "model.zip"))
     if cfg.get("normalize_reward"):
         venv.save(str(run_dir / "vecnormalize.pkl"))
     extra = {"policy": policy, "action_mapping": action_mapping(), "total_timesteps": steps, "wall_s": wall,
              "hardware": hardware(), "seed": int(cfg["seed"]), "n_envs": int(cfg["n_envs"]),
-             "image_size": list(cfg["image_size"]), "pedestrians": int(cfg["pedestrians"]),
-             "stages": stages, "final_stage": int(curriculum.stage), "world_overrides": cfg.get("world_overrides") or {},
+             "observation_config": dataclasses.asdict(policy_env.config), "slots": int(cfg["slots"]),
+             "goal_tolerance": cfg.get("goal_tolerance"),
+             "stages": stages, "final_stage": int(curriculum.stage), "curriculum": curriculum.history,
+             "world_overrides": cfg.get("world_overrides") or {},
              "intent_artifact": str(artifact) if artifact else None, "gait_library": str(library) if library else None,
              "intent_run": intent_run(artifact), "body_fps": cfg["body_fps"] if artifact else None,
              "window": intent.window if intent is not None else None, "run_dir": str(run_dir)}
@@ -195,6 +204,25 @@ def train(cfg: dict, run_dir: Path) -> dict:
         result["eval"] = evaluate(policy_path, cfg, artifact, library, run_dir / "eval")
         (run_dir / "eval.json").write_text(json.dumps(result["eval"], indent=2) + "\n")
     return result
+
+
+class ProgressFile(BaseCallback):
+    """``progress.json`` next to every checkpoint: steps, wall time (summed over resumes) and the
+    curriculum stage, so an interrupted run resumes at its stage and keeps its clock."""
+
+    def __init__(self, path: Path, every: int, clock, curriculum):
+        super().__init__()
+        self.path, self.every, self.clock, self.curriculum = path, every, clock, curriculum
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.every == 0:
+            self.write(self.num_timesteps)
+        return True
+
+    def write(self, steps: int) -> None:
+        wall = self.clock()
+        self.path.write_text(json.dumps({"steps": int(steps), "wall_s": wall, "steps_per_s": steps / wall if wall > 0
+                                         else None, "curriculum": self.curriculum.state_dict()}, indent=2) + "\n")
 
 
 def evaluate(policy_path: Path, cfg: dict, artifact, library, out_dir: Path) -> dict:
@@ -219,7 +247,8 @@ def action_mapping() -> dict:
     """What the environment did with the policy's [-1, 1]^2 action (``policy.actions``)."""
     from ewarenet.navigation.policy import actions
 
-    return actions.describe()
+    return {"v": "(a_0 + 1) / 2 * v_max", "w": "a_1 * w_max", "clip": [-1.0, 1.0], "module": actions.__name__,
+            "function": "to_world"}
 
 
 def intent_run(artifact) -> str | None:
