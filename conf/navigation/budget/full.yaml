@@ -6,7 +6,7 @@ n_envs: 16
 vec: subproc
 image_size: [244, 244]
 pedestrians: 8
-stages: [empty, obstacles, crossing, dense]
+stages: [policy_empty, policy_obstacles, policy_crowd, [policy_crowd, crossing, obstacles, dense, paper5, paper6]]
 success_threshold: 0.8
 success_window: 200
 checkpoint_every: 100000

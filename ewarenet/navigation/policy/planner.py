@@ -15,6 +15,7 @@ wrapper ``PolicyActions`` does. The intent model must feed the same gait window 
 """
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +30,7 @@ from ewarenet.navigation.policy.vec_env import PolicyVecEnv
 from ewarenet.navigation.policy.world_wrappers import WorldSlots
 
 POLICIES = ("ewarenet", "crowdmove")
+log = logging.getLogger(__name__)
 
 
 def latest_policy(policy: str, outputs: str | Path = "outputs") -> Path:
@@ -93,6 +95,11 @@ class LearnedPolicy:
             if m.get("window") is not None and int(m["window"]) != int(intent.window):
                 raise ValueError(f"{where}: trained on gait windows of {m['window']} frames (key window), the "
                                  f"benchmark's intent model feeds {intent.window}: pass window={m['window']}")
+            trained_on = m.get("intent_artifact")
+            here = getattr(getattr(intent, "artifact", None), "path", None)
+            if trained_on and here and Path(trained_on).resolve() != Path(here).resolve():
+                log.warning("%s was trained with the intent artifact %s; the benchmark feeds it %s", self.path,
+                            trained_on, here)
         self.policy, self.intent = policy, intent if policy == "ewarenet" else None
         oc = dict(m["observation_config"])
         oc["image_size"] = tuple(oc["image_size"])
