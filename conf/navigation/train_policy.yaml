@@ -14,7 +14,6 @@ seed: 0
 threads: 1              # torch threads
 resume: false           # true: the newest run of this policy; or a run directory / checkpoint .zip
 world_overrides: {}     # scenario keys for every training world, e.g. {max_steps: 300}
-goal_tolerance: 0.1     # arrival in training: the paper's xi (m); null: the scenario's (the table's worlds: 0.3)
 slots: 16               # pedestrian slots kept per world (the nearest visible first)
 observation: {}         # further policy.observation.ObservationConfig fields, e.g. {poses: 18, comfort_threshold: 0.7}
 eval_scenarios: [crossing, obstacles, paper5]   # after training: the export vs go_to_goal (the quick table's)

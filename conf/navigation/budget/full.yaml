@@ -13,6 +13,8 @@ checkpoint_every: 100000
 normalize_reward: true
 optimizer: rmsprop
 optimizer_eps: 5.0e-5
+log_std_init: -0.5
+goal_tolerance: 0.1     # the paper's xi
 eval_episodes: 20
 ppo: {learning_rate: 4.0e-5, n_steps: 512, batch_size: 1024, n_epochs: 4, gamma: 0.99, gae_lambda: 0.95,
       clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5}

@@ -116,6 +116,8 @@ def ppo_kwargs(cfg: dict) -> dict:
     if cfg.get("optimizer", "adam") == "rmsprop":
         pk["optimizer_class"] = torch.optim.RMSprop
         pk["optimizer_kwargs"] = {"eps": float(cfg.get("optimizer_eps", 5e-5)), "alpha": 0.99}
+    if cfg.get("log_std_init") is not None:       # the Gaussian's initial spread (SB3's default 0: std 1)
+        pk["log_std_init"] = float(cfg["log_std_init"])
     return {**cfg["ppo"], "policy_kwargs": pk}
 
 
@@ -203,6 +205,8 @@ def train(cfg: dict, run_dir: Path) -> dict:
     if int(cfg.get("eval_episodes") or 0) > 0:
         result["eval"] = evaluate(policy_path, cfg, artifact, library, run_dir / "eval")
         (run_dir / "eval.json").write_text(json.dumps(result["eval"], indent=2) + "\n")
+        for sc, rates in result["eval"].items():
+            log.info("eval %s: success %s", sc, ", ".join(f"{m} {100 * r:.0f} %" for m, r in rates.items()))
     return result
 
 
@@ -221,6 +225,9 @@ class ProgressFile(BaseCallback):
 
     def write(self, steps: int) -> None:
         wall = self.clock()
+        log.info("%d steps, %.1f min (%.0f steps/s), curriculum stage %d, success %.0f %% over the last %d episodes",
+                 steps, wall / 60, steps / max(wall, 1e-9), self.curriculum.stage, 100 * self.curriculum.success_rate,
+                 len(self.curriculum.outcomes))
         self.path.write_text(json.dumps({"steps": int(steps), "wall_s": wall, "steps_per_s": steps / wall if wall > 0
                                          else None, "curriculum": self.curriculum.state_dict()}, indent=2) + "\n")
 
