@@ -13,7 +13,7 @@ EWareNet (``policy="ewarenet"``), a ``gymnasium.spaces.Dict`` of float32 boxes:
   a quadratic in the beam's range). With the default threshold 0.7 a neutral pedestrian facing the
   robot (C = 0.92 m) gets a contour 1.0 m to its sides (about its true comfort radius, where the
   world's reaction starts), 1.5 m ahead and 0.75 m behind; a sad one (C = 1.13 m) 1.3 / 2.0 /
-  1.0 m, a happy one (C = 0.90 m) 0.96 / 1.4 / 0.72 m; one whose ``C_i`` is below the threshold
+  1.0 m, a happy one (C = 0.90 m) 0.95 / 1.4 / 0.71 m; one whose ``C_i`` is below the threshold
   (seen from the side or behind: ``v_g`` 0.5 or 0) none. A robot already inside a contour reads 0
   on the beams pointing towards that pedestrian (the others ignore the contour): it is intruding;
 - ``gaits`` (K, 3, H, W) in [0, 1]: f_traj's input, for the K nearest visible pedestrians (by their
@@ -21,9 +21,14 @@ EWareNet (``policy="ewarenet"``), a ``gymnasium.spaces.Dict`` of float32 boxes:
   resampled to the artifact's rate, as ``IntentModel`` feeds it) followed by ``predicted_poses`` of
   intent.pt's forecast (default ``min(T_pred, poses // 2)``), all in the robot frame (gait axes),
   embedded by ``ewarenet.contract.gait_to_image`` / 255 with ``length = poses`` and, by default,
-  *without* root-centring (the root path, which the forecast adds, stays in the image);
+  *without* root-centring (the root path, which the forecast adds, stays in the image). With
+  ``image_dtype="uint8"`` the images are stored as 0..255 bytes instead (a quarter of the memory:
+  SB3's rollout buffer keeps every observation, 1.4 MB per world step at 244 x 244 x K = 8 in
+  bytes, 5.7 MB in float32); the extractors divide by 255 themselves;
 - ``gaits_mask`` (K,): 1 where slot k holds a pedestrian (zero images elsewhere);
-- ``goal`` (2,): the goal in the robot frame (x ahead, y left), metres;
+- ``goal`` (2,): the goal relative to the robot, by default in polar form as CrowdMove feeds it,
+  ``(distance in metres, bearing in radians, counter-clockwise from ahead)``; ``goal="cartesian"``:
+  the world's robot-frame ``(x ahead, y left)``, metres;
 - ``velocity`` (2,): the last command ``[v, w]``;
 - ``position`` (2,): the robot's position in the world frame relative to the arena's centre, in
   units of the arena's half-size (the larger half-extent): (0, 0) is the arena's middle, +-1 its
@@ -43,6 +48,7 @@ from ewarenet.navigation.comfort import VEGA_SIGMAS
 from ewarenet.navigation.intent import gait_to_plane
 
 POLICIES = ("ewarenet", "crowdmove")
+GOAL_FORMS = ("polar", "cartesian")
 POSITION_BOUND = 100.0          # |position| in arena half-sizes: far beyond any episode's reach
 
 
@@ -57,6 +63,8 @@ class ObservationConfig:
     comfort_threshold: float = 0.7       # the contour's value of the comfort field (metres, as C_i)
     comfort_steps: int = 2               # predicted positions carrying a contour, besides the present one
     sigmas: dict | None = None           # the comfort Gaussian's (default Vega's)
+    goal: str = "polar"                  # "polar" (distance, bearing) | "cartesian" (x ahead, y left)
+    image_dtype: str = "float32"         # "float32" (in [0, 1]) | "uint8" (0..255, a quarter of the memory)
 
     def __post_init__(self):
         if self.pedestrians < 1 or self.poses < 2 or len(self.image_size) != 2 or min(self.image_size) < 1:
@@ -64,6 +72,10 @@ class ObservationConfig:
                              f"needed, got {self.pedestrians}, {self.poses}, {list(self.image_size)}")
         if self.predicted_poses is not None and not 0 <= self.predicted_poses < self.poses:
             raise ValueError(f"ObservationConfig: predicted_poses must be in [0, poses), got {self.predicted_poses}")
+        if self.image_dtype not in ("float32", "uint8"):
+            raise ValueError(f"ObservationConfig: image_dtype must be 'float32' or 'uint8', got {self.image_dtype!r}")
+        if self.goal not in GOAL_FORMS:
+            raise ValueError(f"ObservationConfig: goal must be one of {GOAL_FORMS}, got {self.goal!r}")
         if not self.comfort_threshold > 0 or self.comfort_steps < 0:
             raise ValueError(f"ObservationConfig: comfort_threshold > 0 and comfort_steps >= 0 needed, got "
                              f"{self.comfort_threshold}, {self.comfort_steps}")
@@ -80,13 +92,23 @@ def policy_space(policy: str, lidar, cfg: ObservationConfig, goal_bound: float) 
         raise ValueError(f"unknown policy {policy!r} (one of {', '.join(POLICIES)})")
     box = lambda lo, hi, shape: spaces.Box(np.float32(lo), np.float32(hi), shape, np.float32)
     obs = {"scans": box(0.0, lidar.range, (3, lidar.beams)),
-           "goal": box(-goal_bound, goal_bound, (2,)),
-           "velocity": box(-np.inf, np.inf, (2,)),
+           "goal": box(-goal_bound, goal_bound, (2,)) if cfg.goal == "cartesian" else
+           spaces.Box(np.array([0.0, -np.pi], np.float32), np.array([goal_bound, np.pi], np.float32)),
+           "velocity": box(-POSITION_BOUND, POSITION_BOUND, (2,)),      # [v, w]: any robot's limits
            "position": box(-POSITION_BOUND, POSITION_BOUND, (2,))}
     if policy == "ewarenet":
-        obs["gaits"] = box(0.0, 1.0, (cfg.pedestrians, 3, *map(int, cfg.image_size)))
+        shape = (cfg.pedestrians, 3, *map(int, cfg.image_size))
+        obs["gaits"] = box(0.0, 1.0, shape) if cfg.image_dtype == "float32" else spaces.Box(0, 255, shape, np.uint8)
         obs["gaits_mask"] = box(0.0, 1.0, (cfg.pedestrians,))
     return spaces.Dict(obs)
+
+
+def goal_input(goal_xy, form: str) -> np.ndarray:
+    """The robot-frame goal ``(x, y)`` as the policy reads it (``ObservationConfig.goal``)."""
+    g = np.asarray(goal_xy, dtype=np.float64)
+    if form == "cartesian":
+        return g.astype(np.float32)
+    return np.array([np.hypot(g[0], g[1]), np.arctan2(g[1], g[0])], np.float32)
 
 
 # --- comfort-shaped scans ---------------------------------------------------------------------------
@@ -188,11 +210,12 @@ def nearest(present, k: int) -> np.ndarray:
 
 
 def gait_images(raw: dict, forecast, cfg: ObservationConfig, fps: float, model_fps: float, T_pred: int):
-    """f_traj's ``(K, 3, H, W)`` images in [0, 1] and ``(K,)`` mask for one world observation."""
+    """f_traj's ``(K, 3, H, W)`` images (in [0, 1], or 0..255 bytes with ``image_dtype="uint8"``) and
+    ``(K,)`` mask for one world observation."""
     K, (H, W) = cfg.pedestrians, map(int, cfg.image_size)
     images, mask = np.zeros((K, 3, H, W), np.float32), np.zeros(K, np.float32)
     if not len(forecast):
-        return images, mask
+        return images.astype(cfg.image_dtype), mask
     pick = nearest(forecast.present, K)
     observed = np.asarray(raw["gaits"], dtype=np.float32)[forecast.index[pick]]
     # anchored as the forecast: the tracker's present position is the newest root's ground point
@@ -205,4 +228,7 @@ def gait_images(raw: dict, forecast, cfg: ObservationConfig, fps: float, model_f
     poses = trajectory_poses(observed + shift3, fps, model_fps, predicted, n_obs, n_pred)
     images[:len(pick)] = gait_to_image(poses, (H, W), length=cfg.poses, center_root=cfg.center_root) / 255.0
     mask[:len(pick)] = 1.0
-    return np.clip(images, 0.0, 1.0), mask
+    images = np.clip(images, 0.0, 1.0)
+    if cfg.image_dtype == "uint8":
+        return np.round(images * 255.0).astype(np.uint8), mask
+    return images, mask

@@ -22,7 +22,6 @@ world's 0.3 m), EWareNet's worlds get bodies from ``library`` at the intent mode
 """
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +31,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 from ewarenet.navigation.intent import IntentPrediction
 from ewarenet.navigation.policy.actions import PolicyActions
 from ewarenet.navigation.policy.observation import (POLICIES, ObservationConfig, comfort_scan, gait_images,
-                                                    policy_space)
+                                                    goal_input, policy_space)
 from ewarenet.navigation.policy.world_wrappers import ScenarioSwitch, WorldSlots
 from ewarenet.navigation.predictors import IntentPredictor
 from ewarenet.navigation.scenario import _merge, load_scenario
@@ -113,8 +112,11 @@ class PolicyVecEnv(VecEnvWrapper):
             self.intent_calls += 1
         out, start = [], 0
         for w, n in zip(worlds, counts):
-            rows = None if not n else IntentPrediction(*(getattr(pred, f.name)[start:start + n] if f.name != "dt"
-                                                        else pred.dt for f in dataclasses.fields(IntentPrediction)))
+            rows = None
+            if n:
+                part = slice(start, start + n)
+                rows = IntentPrediction(pred.emotion_probs[part], pred.view_group_probs[part], pred.future[part],
+                                        pred.future_xy[part], pred.dt)
             start += n
             predictor = IntentPredictor(_Rows(rows, self.intent.T_pred, self.intent.model_fps))
             predictor.dt_world = self.dt
@@ -136,6 +138,7 @@ class PolicyVecEnv(VecEnvWrapper):
             scans = world["scans"]
         obs = {"scans": np.asarray(scans, np.float32).copy()}
         obs.update({k: np.asarray(world[k], np.float32) for k in LOW_DIM})
+        obs["goal"] = goal_input(world["goal"], self.config.goal)
         if self.policy == "ewarenet":
             obs["gaits"], obs["gaits_mask"] = gait_images(world, forecast, self.config, self.intent.fps,
                                                           self.intent.model_fps, self.intent.T_pred)

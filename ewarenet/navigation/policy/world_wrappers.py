@@ -17,6 +17,8 @@ from gymnasium import spaces
 
 from ewarenet.navigation.policy.observation import POSITION_BOUND
 
+FAR = 1e4                # metres: a bound no world's goal, window or gait reaches
+
 
 class WorldSlots(gymnasium.ObservationWrapper):
     """``slots`` pedestrian slots: fewer in the world are padded (never visible), more keep the
@@ -28,7 +30,7 @@ class WorldSlots(gymnasium.ObservationWrapper):
             raise ValueError(f"WorldSlots: slots must be >= 1, got {slots}")
         self.slots = int(slots)
         inner = env.observation_space
-        free = lambda shape: spaces.Box(-np.inf, np.inf, shape, np.float32)
+        free = lambda shape: spaces.Box(-FAR, FAR, shape, np.float32)       # any scenario's values fit
         obs = {"scans": inner["scans"], "goal": free((2,)), "velocity": inner["velocity"],
                "pedestrians": free((self.slots, *inner["pedestrians"].shape[1:])),
                "pedestrians_visible": spaces.MultiBinary(self.slots),
@@ -83,10 +85,11 @@ class ScenarioSwitch(gymnasium.Wrapper):
                                  f"{None if have is None else list(have.shape)}, the first scenario "
                                  f"{self.scenario_name}'s {list(space.shape)} (lidar beams, observation.history, "
                                  f"body.window and body.library must stay the same across scenarios)")
-        lidar, have = self.env.unwrapped.scenario.lidar, env.unwrapped.scenario.lidar
-        if have != lidar:
-            raise ValueError(f"scenario {scenario}: lidar {have} differs from the first scenario "
-                             f"{self.scenario_name}'s {lidar} (the policy reads the same beams throughout)")
+        first, new = self.env.unwrapped.scenario, env.unwrapped.scenario
+        for key, a, b in (("lidar", first.lidar, new.lidar), ("dt", first.dt, new.dt)):
+            if a != b:
+                raise ValueError(f"scenario {scenario}: {key} {b} differs from the first scenario "
+                                 f"{self.scenario_name}'s {a} (the policy reads the same beams at the same rate)")
         if self._pending is not None:
             self._pending[1].close()
         self._pending = (scenario, env)
