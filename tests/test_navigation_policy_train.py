@@ -122,10 +122,15 @@ def test_learned_ewarenet_calls_the_intent_model(export_dir, tmp_path):  # noqa:
 
     library = write_gait_library(tmp_path / "gait_library.npz", fps=30.0, per_emotion=1, seconds=4.0)
     cfg = tiny_cfg("ewarenet", tmp_path, total_timesteps=64, artifact=str(export_dir / "intent.pt"),
-                   gait_library=str(library), stages=["crossing"])
+                   gait_library=str(library), stages=["crossing"], observation={"image_dtype": "uint8"})
     out = train(cfg, tmp_path / "run")
     m = out["model"].observation_space.spaces
     assert m["gaits"].shape == (2, 3, 4, 4) and "pedestrians" not in m     # the policy's observation, not the world's
+    # the export's parity holds with f_traj's images stored as bytes too
+    obs = {k: _sample(sp, 5, np.random.default_rng(2)) for k, sp in m.items()}
+    assert obs["gaits"].dtype == np.uint8
+    np.testing.assert_allclose(ExportedPolicy(out["policy_path"])(obs), out["model"].predict(obs, deterministic=True)[0],
+                               atol=1e-5)
     manifest = json.loads((tmp_path / "run" / "export" / "policy.json").read_text())
     assert manifest["intent_artifact"] == str(export_dir / "intent.pt") and manifest["policy"] == "ewarenet"
     spec = methods.load_method("ppo_ewarenet")

@@ -72,8 +72,8 @@ def export_policy(model, out_dir: str | Path, extra: dict | None = None) -> Path
 
 def _sample(space, n: int, rng: np.random.Generator) -> np.ndarray:
     """``n`` observations of ``space`` (finite, inside its bounds) for tracing and the parity test."""
-    low = np.maximum(np.broadcast_to(getattr(space, "low", 0), space.shape), -10.0)
-    high = np.minimum(np.broadcast_to(getattr(space, "high", 1), space.shape), 10.0)
+    low = np.maximum(np.broadcast_to(getattr(space, "low", 0), space.shape), -10.0 if np.issubdtype(space.dtype, np.floating) else -1e6)
+    high = np.minimum(np.broadcast_to(getattr(space, "high", 1), space.shape), 10.0 if np.issubdtype(space.dtype, np.floating) else 1e6)
     x = rng.uniform(low, high, (n, *space.shape))
     if not np.issubdtype(space.dtype, np.floating):
         x = np.round(x)
