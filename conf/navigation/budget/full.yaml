@@ -1,6 +1,8 @@
 # @package _global_
 # The paper-sized run for a GPU or many cores: vec=subproc (forkserver), the paper's RMSProp
-# (lr 4e-5, eps 5e-5) and 244 x 244 gait images. Budget in steps; wall time: README (an estimate).
+# (lr 4e-5, eps 5e-5) and 244 x 244 gait images. Budget: 5M steps. Wall time, an ESTIMATE (not run):
+# 2-4 h on 16 cores + one GPU at 400-700 steps/s (the worlds step in 16 workers; the intent call, the
+# comfort-shaped scans and f_traj's images are built in the main process, which bounds the rate).
 total_timesteps: 5000000
 n_envs: 16
 vec: subproc
