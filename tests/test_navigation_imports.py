@@ -39,6 +39,7 @@ def test_importing_navigation_pulls_in_no_torch_and_no_training_code(tmp_path):
     assert {k for k in ours if not k.startswith(("ewarenet.contract", "ewarenet.navigation"))} == {"ewarenet"}
     assert "ewarenet.navigation.comfort" in ours
     assert "ewarenet.navigation.policy" in ours and "ewarenet.navigation.policy.vec_env" not in ours
+    assert "ewarenet.navigation.train_policy" in ours          # the training entry point imports no torch either
 
 
 USE_POLICY = r"""
