@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ewarenet.navigation.intent import IntentPrediction
+from ewarenet.navigation.intent import IntentPrediction, gait_to_plane
 
 
 class CountingIntent:
@@ -29,7 +29,7 @@ class CountingIntent:
         future = g[:, -1:] + ahead * step[:, None, None]
         n = len(g)
         return IntentPrediction(np.tile(self.emotion, (n, 1)), np.tile([1.0, 0, 0, 0], (n, 1)), future,
-                                np.stack([future[:, :, 0, 0], -future[:, :, 0, 2]], axis=-1), 1.0 / self.model_fps)
+                                gait_to_plane(future[:, :, 0]), 1.0 / self.model_fps)
 
 
 def gait_library(path) -> str:

@@ -120,8 +120,8 @@ def test_gait_images_keep_the_nearest_pedestrians_and_mask_the_rest():
     assert images.shape == (3, 3, 8, 8) and mask.tolist() == [1, 1, 0]
     assert images.min() >= 0 and images.max() <= 1 and images[2].max() == 0
     # slot 0 holds the nearest (observation slot 0, forecast row 1): its image is its own poses'
-    shift = present[1] - np.array([gaits[0, -1, 0, 0], -gaits[0, -1, 0, 2]])
-    s3 = np.array([shift[0], 0.0, -shift[1]], np.float32)
+    shift = present[1] - np.array([gaits[0, -1, 0, 2], gaits[0, -1, 0, 0]])        # plane (X, Y) = gait (z, x)
+    s3 = np.array([shift[1], 0.0, shift[0]], np.float32)
     poses = np.concatenate([gaits[0, -4:] + s3, f.gaits[1, :2]])[None]
     np.testing.assert_allclose(images[0], contract.gait_to_image(poses, (8, 8), length=6, center_root=False)[0] / 255,
                                atol=1e-5)

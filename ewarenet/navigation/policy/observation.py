@@ -45,7 +45,7 @@ from gymnasium import spaces
 
 from ewarenet.contract import gait_to_image, resample
 from ewarenet.navigation.comfort import VEGA_SIGMAS
-from ewarenet.navigation.intent import gait_to_plane
+from ewarenet.navigation.intent import gait_to_plane, plane_to_gait
 
 POLICIES = ("ewarenet", "crowdmove")
 GOAL_FORMS = ("polar", "cartesian")
@@ -220,7 +220,7 @@ def gait_images(raw: dict, forecast, cfg: ObservationConfig, fps: float, model_f
     observed = np.asarray(raw["gaits"], dtype=np.float32)[forecast.index[pick]]
     # anchored as the forecast: the tracker's present position is the newest root's ground point
     shift = forecast.present[pick] - gait_to_plane(observed[:, -1, 0].astype(float))
-    shift3 = np.stack([shift[:, 0], np.zeros(len(pick)), -shift[:, 1]], axis=1).astype(np.float32)[:, None, None]
+    shift3 = plane_to_gait(shift, 0.0).astype(np.float32)[:, None, None]
     n_obs, n_pred = cfg.split(T_pred)
     if n_pred and forecast.gaits is None:
         raise ValueError("the forecast carries no predicted bodies (Forecast.gaits) for f_traj's predicted poses")
