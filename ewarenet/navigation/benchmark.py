@@ -45,6 +45,22 @@ def latest_artifact(root: Path = Path("outputs"), name: str = "intent.pt") -> Pa
     return found[-1]
 
 
+def intent_inputs(cfg: dict):
+    """``(artifact, gait library, IntentModel)`` from a config's ``artifact`` (default: the newest
+    under ``outputs``), ``gait_library`` (default: beside the artifact), ``body_fps`` and ``window``;
+    the model is checked against the world at load (``intent.check_fit``)."""
+    from ewarenet.navigation.intent import IntentModel
+
+    artifact = Path(cfg["artifact"]) if cfg.get("artifact") else latest_artifact(Path(cfg["outputs"]))
+    library = Path(cfg["gait_library"]) if cfg.get("gait_library") else artifact.parent / "gait_library.npz"
+    if not artifact.is_file():
+        raise FileNotFoundError(f"artifact={artifact}: no such file")
+    if not library.is_file():
+        raise FileNotFoundError(f"gait_library={library}: no such file (the export writes gait_library.npz "
+                                "next to intent.pt; for older runs: python scripts/gait_library.py --out <it>)")
+    return artifact, library, IntentModel(artifact, fps=cfg["body_fps"], window=cfg.get("window"))
+
+
 # --- one job: a (scenario, method) over its seeds, in a worker ------------------------------------
 def run_job(job: dict) -> dict:
     os.environ.setdefault("OMP_NUM_THREADS", str(job["threads"]))
@@ -110,16 +126,8 @@ def run(cfg: dict, out_dir: Path) -> dict:
     artifact = library = None
     body_fps = window = None
     if cfg.get("artifact") or wants_intent:
-        artifact = Path(cfg["artifact"]) if cfg.get("artifact") else latest_artifact(Path(cfg["outputs"]))
-        library = Path(cfg["gait_library"]) if cfg.get("gait_library") else artifact.parent / "gait_library.npz"
-        if not artifact.is_file():
-            raise FileNotFoundError(f"artifact={artifact}: no such file")
-        if not library.is_file():
-            raise FileNotFoundError(f"gait_library={library}: no such file (the export writes gait_library.npz "
-                                    "next to intent.pt; for older runs: python scripts/gait_library.py --out <it>)")
         os.environ.setdefault("OMP_NUM_THREADS", str(cfg["threads"]))
-        from ewarenet.navigation.intent import IntentModel     # checks the artifact against the world at load
-        probe = IntentModel(artifact, fps=cfg["body_fps"], window=cfg.get("window"))
+        artifact, library, probe = intent_inputs(cfg)
         body_fps, window = probe.fps, probe.window
         log.info("artifact %s (T_obs %d at %g fps; gait window %d frames at %g fps), gait library %s",
                  artifact, probe.T_obs, probe.model_fps, window, body_fps, library)

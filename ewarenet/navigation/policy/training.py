@@ -81,17 +81,9 @@ def intent_inputs(cfg: dict):
     """``(artifact, library, IntentModel)`` for the ewarenet policy; ``(None, None, None)`` for CrowdMove."""
     if cfg["policy"]["name"] != "ewarenet":
         return None, None, None
-    from ewarenet.navigation.benchmark import latest_artifact
-    from ewarenet.navigation.intent import IntentModel
+    from ewarenet.navigation.benchmark import intent_inputs as from_config
 
-    artifact = Path(cfg["artifact"]) if cfg.get("artifact") else latest_artifact(Path(cfg["outputs"]))
-    library = Path(cfg["gait_library"]) if cfg.get("gait_library") else artifact.parent / "gait_library.npz"
-    if not artifact.is_file():
-        raise FileNotFoundError(f"artifact={artifact}: no such file")
-    if not library.is_file():
-        raise FileNotFoundError(f"gait_library={library}: no such file (the export writes gait_library.npz next "
-                                "to intent.pt)")
-    return artifact, library, IntentModel(artifact, fps=cfg["body_fps"], window=cfg.get("window"))
+    return from_config(cfg)
 
 
 def make_env(cfg: dict, intent, library, scenario, n_envs: int, seed: int):
