@@ -80,3 +80,20 @@ def test_a_small_table_with_pictures(tmp_path):
     keys = ("path_length", "min_distance_to_people", "success")
     np.testing.assert_array_equal([[r[k] for k in keys] for r in again], [[r[k] for k in keys] for r in rows])
     assert np.isfinite([r["path_length"] for r in rows]).all()
+
+
+def test_pictures_of_a_replayed_crowd_skip_the_absent(tmp_path):
+    # ped 1 stands in the robot's way (a collision at ~0.5 s); peds 2 and 3 come at 2 s: every
+    # recorded state has empty slots (NaN)
+    rows = ["0,1,-3,0", "75,1,-3,0", "50,2,2,3", "75,2,2,4", "50,3,2,-3", "75,3,2,-4"]
+    (tmp_path / "tiny.csv").write_text("frame,ped,x,y\n" + "\n".join(rows) + "\n")
+    (tmp_path / "tiny.yaml").write_text(
+        "name: tiny\nmax_steps: 40\narena: [-5, -5, 5, 5]\nrobot: {start: [-4, 0], goal: [4, 0]}\n"
+        f"crowd: {{replay: {{file: {tmp_path / 'tiny.csv'}, frame_step: 10}}}}\n")
+    cfg = {"scenarios": [str(tmp_path / "tiny.yaml")], "methods": ["go_to_goal"], "episodes": 1, "seed": 0,
+           "workers": 1, "threads": 1, "pictures": True, "animate": True, "animate_method": "go_to_goal",
+           "artifact": None, "gait_library": None, "outputs": str(tmp_path / "none"), "body_fps": 30,
+           "window": None, "overrides": {}}
+    out = run(cfg, tmp_path / "run")
+    assert out["rows"][0]["collision_person"] == 1.0
+    assert (tmp_path / "run" / "tiny.png").stat().st_size > 0 and (tmp_path / "run" / "tiny.gif").stat().st_size > 0

@@ -83,10 +83,12 @@ def _draw_state(ax, trace: dict, k: int, tail: int | None = None) -> None:
     lo = 0 if tail is None else max(0, k - tail)
     people = ep.people_xy[lo:k + 1]
     emotions = snap["emotion"]
+    here = np.isfinite(people[-1]).all(axis=1)           # a replayed pedestrian may be absent now
     for i in range(people.shape[1]):
-        colour = EMOTION_COLOURS[EMOTIONS[emotions[i]]]
+        colour = EMOTION_COLOURS[EMOTIONS[emotions[i]]] if emotions[i] >= 0 else "0.6"
         ax.plot(people[:, i, 0], people[:, i, 1], color=colour, lw=0.6, alpha=0.6, zorder=2)
-        ax.add_patch(_circle(people[-1, i], 0.25, colour))
+        if here[i]:
+            ax.add_patch(_circle(people[-1, i], 0.25, colour))
     fc = _forecast_world(snap)
     if fc is not None:
         present, future, heading, mult = fc
@@ -102,7 +104,8 @@ def _draw_state(ax, trace: dict, k: int, tail: int | None = None) -> None:
                 ax.fill(outline[:, 0], outline[:, 1], color="tab:blue", alpha=0.15, zorder=3)
     else:
         for i, r in enumerate(snap["comfort_radius"]):
-            ax.add_patch(_circle(people[-1, i], r, "tab:blue", fill=False, ls="--"))
+            if here[i]:
+                ax.add_patch(_circle(people[-1, i], r, "tab:blue", fill=False, ls="--"))
     robot = ep.robot_xy[lo:k + 1]
     ax.plot(robot[:, 0], robot[:, 1], color="tab:green", lw=1.6, zorder=5)
     ax.add_patch(_circle(robot[-1], 0.3, "tab:green"))
@@ -116,8 +119,10 @@ def _circle(xy, r, colour, fill=True, ls="-"):
 
 def _closest_step(trace: dict) -> int:
     """The step at which the robot was closest to anyone (the interesting moment), else the middle."""
-    d = trace["episode"].distances
-    return int(np.nanargmin(d.min(axis=1))) if d.size and np.isfinite(d).any() else len(trace["steps"]) // 2
+    d = trace["episode"].distances                       # NaN where a replayed pedestrian is absent
+    if not d.size or not np.isfinite(d).any():
+        return len(trace["steps"]) // 2
+    return int(np.argmin(np.where(np.isfinite(d), d, np.inf).min(axis=1)))
 
 
 def trajectories(path: Path, scenario, traces: dict) -> Path:
