@@ -97,3 +97,18 @@ def test_pictures_of_a_replayed_crowd_skip_the_absent(tmp_path):
     out = run(cfg, tmp_path / "run")
     assert out["rows"][0]["collision_person"] == 1.0
     assert (tmp_path / "run" / "tiny.png").stat().st_size > 0 and (tmp_path / "run" / "tiny.gif").stat().st_size > 0
+
+
+def test_a_replay_without_its_crowd_file_is_skipped_and_named(tmp_path, monkeypatch):
+    monkeypatch.setenv("EWARENET_CROWDS", str(tmp_path / "nowhere"))
+    (tmp_path / "gone.yaml").write_text("name: gone\narena: [-5, -5, 5, 5]\nrobot: {start: [-4, 0], goal: [4, 0]}\n"
+                                        "crowd: {replay: {file: no_such_scene.csv}}\n")
+    cfg = {"scenarios": ["empty", str(tmp_path / "gone.yaml")], "methods": ["go_to_goal"], "episodes": 1, "seed": 0,
+           "workers": 1, "threads": 1, "pictures": False, "animate": False, "animate_method": "go_to_goal",
+           "artifact": None, "gait_library": None, "outputs": str(tmp_path / "none"), "body_fps": 30,
+           "window": None, "overrides": {}}
+    out = run(cfg, tmp_path / "run")
+    assert out["skipped"] == ["gone"] and {r["scenario"] for r in out["rows"]} == {"empty"}
+    assert "Skipped for want of their crowd files: gone" in (tmp_path / "run" / "nav_table.md").read_text()
+    with pytest.raises(FileNotFoundError, match="no_such_scene.csv"):
+        run({**cfg, "missing_crowds": "fail"}, tmp_path / "again")

@@ -15,6 +15,7 @@ threads: 1              # torch threads per worker
 pictures: true          # <scenario>.png: one episode's trajectories for every method
 animate: true           # <scenario>.gif: one episode of animate_method
 animate_method: intent
+missing_crowds: skip    # a replay scenario whose crowd file is not found: skip (logged, named in the table) | fail
 overrides: {}           # per-method planner params: +overrides.rrt.time_budget=0.05
 
 hydra:

@@ -133,16 +133,23 @@ def run(cfg: dict, out_dir: Path) -> dict:
                  artifact, probe.T_obs, probe.model_fps, window, body_fps, library)
     world = {"body": {"library": str(library), "fps": body_fps, "window": window}} if library else {}
     seeds = [int(cfg["seed"]) + e for e in range(int(cfg["episodes"]))]
-    jobs = []
+    jobs, skipped = [], []
     for sc in cfg["scenarios"]:
-        load_scenario(sc, **world)                              # a bad scenario fails before any work
+        scenario = load_scenario(sc, **world)                   # a bad scenario fails before any work
+        missing = _missing_crowd(scenario)
+        if missing:                     # the replays' data are not in the repository
+            if cfg.get("missing_crowds", "skip") != "skip":
+                raise FileNotFoundError(missing)
+            log.warning("skipping scenario %s: %s", scenario.name, missing)
+            skipped.append(scenario.name)
+            continue
         for m in cfg["methods"]:
             jobs.append({"scenario": sc, "scenario_label": Path(sc).stem, "method": m, "seeds": seeds,
                          "world": world, "artifact": str(artifact) if artifact else None, "body_fps": body_fps,
                          "window": window, "threads": int(cfg["threads"]), "record": bool(cfg["pictures"]),
                          "overrides": (cfg.get("overrides") or {}).get(m)})
-    log.info("%d scenarios x %d methods x %d episodes in %d worker(s)", len(cfg["scenarios"]), len(specs),
-             len(seeds), cfg["workers"])
+    log.info("%d scenarios x %d methods x %d episodes in %d worker(s)%s", len(cfg["scenarios"]) - len(skipped),
+             len(specs), len(seeds), cfg["workers"], f"; skipped (no crowd file): {', '.join(skipped)}" if skipped else "")
     results = _map(run_job, jobs, int(cfg["workers"]))
     rows = [r for res in results for r in res["rows"]]
     _write_episodes(out_dir / "episodes.csv", rows)
@@ -152,7 +159,8 @@ def run(cfg: dict, out_dir: Path) -> dict:
     preamble = (f"Artifact: `{artifact}`. Episodes per (scenario, method): {len(seeds)}, seeds {seeds[0]}-{seeds[-1]} "
                 f"(episode e of every method is the same world). Wall time {wall / 60:.1f} min with "
                 f"{cfg['workers']} worker(s). Rates in % of episodes; time to goal over successful episodes only; "
-                "Delta_ps avg over episodes with encounters (see ewarenet/navigation/metrics.py).")
+                "Delta_ps avg over episodes with encounters (see ewarenet/navigation/metrics.py)."
+                + (f" Skipped for want of their crowd files: {', '.join(skipped)}." if skipped else ""))
     (out_dir / "nav_table.md").write_text(table.markdown(summary, "Navigation table", preamble))
     if cfg["pictures"]:
         for sc in dict.fromkeys(j["scenario"] for j in jobs):
@@ -164,7 +172,19 @@ def run(cfg: dict, out_dir: Path) -> dict:
                 figures.animate(out_dir / f"{scenario.name}.gif", scenario, traces[method], method)
         figures.comfort_heatmap(out_dir / "comfort_heatmap.png")
     log.info("wrote %s (%.1f min)", out_dir / "nav_table.md", (time.time() - t0) / 60)
-    return {"rows": rows, "summary": summary, "out_dir": out_dir, "wall_s": time.time() - t0}
+    return {"rows": rows, "summary": summary, "out_dir": out_dir, "wall_s": time.time() - t0, "skipped": skipped}
+
+
+def _missing_crowd(scenario) -> str | None:
+    """Why a replay scenario's crowd file cannot be found (None when it can, or for synthetic crowds)."""
+    if scenario.crowd.replay is None:
+        return None
+    from ewarenet.navigation.replay import find_crowd_file
+    try:
+        find_crowd_file(scenario.crowd.replay.file)
+    except FileNotFoundError as ex:
+        return str(ex)
+    return None
 
 
 def _map(fn, jobs: list[dict], workers: int) -> list[dict]:
