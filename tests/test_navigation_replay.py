@@ -67,7 +67,7 @@ def test_a_slot_freed_by_one_pedestrian_is_taken_by_the_next(tmp_path):
     assert r.occupant[10].tolist() == [2, -1]                      # the lowest free slot
 
 
-def test_bad_files_fail_naming_the_file_and_line(tmp_path, monkeypatch):
+def test_a_missing_file_is_named(tmp_path, monkeypatch):
     missing = tmp_path / "nope.csv"
     with pytest.raises(FileNotFoundError, match="nope.csv"):
         read_crowd(missing)
@@ -76,18 +76,17 @@ def test_bad_files_fail_naming_the_file_and_line(tmp_path, monkeypatch):
     monkeypatch.setenv(ENV_VAR, str(tmp_path))
     with pytest.raises(FileNotFoundError, match=f"{tmp_path}/nope.csv.*{ENV_VAR}"):
         find_crowd_file("nope.csv")
-    bad = write(tmp_path, "frame,ped,x,y\n0,1,0,0\n10,1,zero,0\n", "bad.csv")
-    with pytest.raises(ValueError, match=r"bad.csv:3: expected 4 numbers"):
-        read_crowd(bad)
-    short = write(tmp_path, "frame,ped,x,y\n0,1,0\n", "short.csv")
-    with pytest.raises(ValueError, match=r"short.csv:2:"):
-        read_crowd(short)
-    nan = write(tmp_path, "frame,ped,x,y\n0,1,0,0\n10,1,nan,0\n", "nan.csv")
-    with pytest.raises(ValueError, match=r"nan.csv:3: non-finite x"):
-        read_crowd(nan)
-    header = write(tmp_path, "f,p,x,y\n0,1,0,0\n", "header.csv")
-    with pytest.raises(ValueError, match=r"header.csv:1: the header must be frame,ped,x,y"):
-        read_crowd(header)
+
+
+@pytest.mark.parametrize("name, text, message", [
+    ("bad.csv", "frame,ped,x,y\n0,1,0,0\n10,1,zero,0\n", r"bad.csv:3: expected 4 numbers"),
+    ("short.csv", "frame,ped,x,y\n0,1,0\n", r"short.csv:2:"),
+    ("nan.csv", "frame,ped,x,y\n0,1,0,0\n10,1,nan,0\n", r"nan.csv:3: non-finite x"),
+    ("header.csv", "f,p,x,y\n0,1,0,0\n", r"header.csv:1: the header must be frame,ped,x,y"),
+])
+def test_malformed_rows_fail_naming_the_file_and_line(tmp_path, name, text, message):
+    with pytest.raises(ValueError, match=message):
+        read_crowd(write(tmp_path, text, name))
 
 
 def test_relative_files_are_found_under_the_environment_variable(tmp_path, monkeypatch):
