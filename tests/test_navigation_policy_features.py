@@ -48,7 +48,7 @@ def test_masked_slots_do_not_count():
 def test_paper_sized_trajectory_encoder():
     enc = TrajectoryEncoder((244, 244), channels=(16, 32, 64, 64), kernel=5, features=128).eval()
     assert [m.kernel_size for m in enc.conv if isinstance(m, torch.nn.Conv2d)] == [(5, 5)] * 4
-    assert sum(isinstance(m, torch.nn.BatchNorm2d) for m in enc.conv) == 4
+    assert sum(isinstance(m, torch.nn.GroupNorm) for m in enc.conv) == 4
     assert enc(torch.rand(1, 2, 3, 244, 244), torch.ones(1, 2)).shape == (1, 128)
     with pytest.raises(ValueError, match="leave nothing"):
         TrajectoryEncoder((4, 4), channels=(8, 8, 8))
@@ -88,3 +88,19 @@ def test_byte_images_read_as_their_float_counterparts(tmp_path):
     ta, tb = obs_as_tensor(a, "cpu"), obs_as_tensor(b, "cpu")
     tb = {k: v.float() for k, v in tb.items()}                  # what SB3's preprocessing hands over
     torch.testing.assert_close(fb(tb), fa(ta), atol=5e-3, rtol=0)
+
+
+def test_empty_slots_leave_no_statistics_that_distort_real_gait_images():
+    # the curriculum's first stages show only empty slots; a real image after them must be encoded
+    # as it is without them (BatchNorm's running variance went to ~0 there and scaled it by ~300)
+    from ewarenet.navigation.policy.features import TrajectoryEncoder
+    torch.manual_seed(0)
+    enc = TrajectoryEncoder((16, 16))
+    real = torch.rand(1, 1, 3, 16, 16)
+    enc.eval()
+    before = enc(real, torch.ones(1, 1))
+    enc.train()
+    for _ in range(20):                                   # training steps on empty slots only
+        enc(torch.zeros(8, 4, 3, 16, 16), torch.zeros(8, 4))
+    enc.eval()
+    torch.testing.assert_close(enc(real, torch.ones(1, 1)), before)

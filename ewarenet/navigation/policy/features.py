@@ -6,7 +6,7 @@
   scans as 3 channels over the beams, divided by the lidar's range, ``Conv1d(3, c0, 1)`` ReLU
   ``Conv1d(c0, c1, 1)`` ReLU, flattened, ``Linear(c1 * beams, 256)`` ReLU;
 - f_traj (the paper: four 5x5 Conv-BN-ReLU-MaxPool blocks over a 244 x 244 gait image): one block
-  ``Conv2d(k x k, padding k // 2) BatchNorm ReLU MaxPool(2)`` per entry of ``traj_channels``, then
+  ``Conv2d(k x k, padding k // 2) GroupNorm(1) ReLU MaxPool(2)`` per entry of ``traj_channels``, then
   flattened and ``Linear(., traj_features)`` ReLU, the same network for every pedestrian slot,
   averaged over the slots the mask marks (zeros where none). The paper's size is
   ``traj_channels=(16, 32, 64, 64), traj_kernel=5`` on 244 x 244 images; the CPU default is two
@@ -46,13 +46,20 @@ class LidarEncoder(nn.Module):
 
 class TrajectoryEncoder(nn.Module):
     """f_traj: ``(B, K, 3, H, W)`` gait images and ``(B, K)`` mask -> ``(B, features)``, the masked
-    mean over the K slots of one shared image network."""
+    mean over the K slots of one shared image network.
+
+    Conv-Norm-ReLU-MaxPool blocks with GroupNorm (one group: each image normalised on its own), not
+    the paper's BatchNorm: the curriculum's first stages have no pedestrians, so every slot is an
+    empty image, and BatchNorm's running variance learnt there (6e-45 in the quick run's 75k-step
+    checkpoint) scales the first real gait images by 1 / sqrt(eps), about 300, when the crowd stage
+    begins (that run's success fell from 72 % to 17 % there); a per-image norm keeps no running
+    statistics to go stale."""
 
     def __init__(self, image_size, channels=(8, 16), kernel: int = 3, features: int = 64):
         super().__init__()
         layers, c_in = [], 3
         for c in channels:
-            layers += [nn.Conv2d(c_in, c, kernel, padding=kernel // 2), nn.BatchNorm2d(c), nn.ReLU(), nn.MaxPool2d(2)]
+            layers += [nn.Conv2d(c_in, c, kernel, padding=kernel // 2), nn.GroupNorm(1, c), nn.ReLU(), nn.MaxPool2d(2)]
             c_in = c
         h, w = (int(s) for s in image_size)
         if min(h, w) < 2 ** len(channels):
