@@ -94,7 +94,7 @@ class IntentModel:
             raise ValueError(f"gait windows must be (N, {self.window}, 16, 3), got {list(g.shape)}")
         if mask is None:
             mask = np.ones(g.shape[:3], bool)
-        g, mask = (a[:, ::-1] for a in resample(g[:, ::-1], mask[:, ::-1], self.fps, self.model_fps))
+        g, mask = resample_newest(g, mask, self.fps, self.model_fps)
         out = self.artifact.predict(g[:, -self.T_obs:], mask=mask[:, -self.T_obs:])
         return IntentPrediction(out["emotion_probs"], out["view_group_probs"], out["future"],
                                 gait_to_plane(out["future"][:, :, 0]), 1.0 / self.model_fps)
@@ -139,9 +139,23 @@ def constant_velocity(history, dt: float, steps: int, step_dt: float | None = No
     h = np.asarray(history, dtype=float)
     if h.ndim != 3 or h.shape[2] != 2 or h.shape[1] < 2:
         raise ValueError(f"history must be (N, H >= 2, 2), got {list(h.shape)}")
-    velocity = (h[:, -1] - h[:, 0]) / ((h.shape[1] - 1) * dt)
+    velocity = window_velocity(h, dt)
     ahead = np.arange(1, steps + 1) * (dt if step_dt is None else step_dt)
     return h[:, -1, None] + ahead[None, :, None] * velocity[:, None]
+
+
+def resample_newest(gaits, mask, fps: float, model_fps: float):
+    """``ewarenet.contract.resample`` anchored at the newest frame (time reversed around the call:
+    ``resample`` keeps frame 0, and the newest pose is the one a prediction starts from); ``mask``
+    may be None."""
+    g, m = resample(np.asarray(gaits)[:, ::-1], None if mask is None else np.asarray(mask)[:, ::-1], fps, model_fps)
+    return g[:, ::-1], None if m is None else m[:, ::-1]
+
+
+def window_velocity(windows, dt: float) -> np.ndarray:
+    """Each observed window's (N, H, 2) mean velocity at ``dt`` s per frame, ``(h[-1] - h[0]) / ((H - 1) dt)``."""
+    w = np.asarray(windows, dtype=float)
+    return (w[:, -1] - w[:, 0]) / ((w.shape[1] - 1) * dt)
 
 
 def _frames_after_resampling(frames: int, src: float, dst: float) -> int:

@@ -21,6 +21,8 @@ from typing import Protocol
 
 import numpy as np
 
+from ewarenet.navigation.geometry import to_world
+
 
 class Planner(Protocol):
     def reset(self, env) -> None: ...
@@ -52,10 +54,7 @@ def observed_people(observation: dict, info: dict) -> np.ndarray:
     heading and moved to its position. ``[:, -1]`` is where they are now."""
     seen = np.asarray(observation["pedestrians_visible"]).astype(bool)
     rel = np.asarray(observation["pedestrians"], dtype=float)[seen]
-    h = float(info["robot_heading"])
-    c, s = np.cos(h), np.sin(h)
-    x, y = np.asarray(info["robot_xy"], dtype=float)
-    return np.stack([x + c * rel[..., 0] - s * rel[..., 1], y + s * rel[..., 0] + c * rel[..., 1]], axis=-1)
+    return to_world(rel, np.asarray(info["robot_xy"], dtype=float), float(info["robot_heading"]))
 
 
 def run_episode(env, planner: Planner, seed: int | None = None):

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ewarenet.navigation.comfort import EMOTIONS, comfort_multiplier, comfort_radius, heading_from_motion
-from ewarenet.navigation.intent import constant_velocity, gait_to_plane, plane_to_gait
+from ewarenet.navigation.intent import constant_velocity, gait_to_plane, plane_to_gait, window_velocity
 
 UNIFORM_EMOTION = np.full(len(EMOTIONS), 1.0 / len(EMOTIONS))
 
@@ -61,11 +61,6 @@ def _visible(observation: dict) -> np.ndarray:
         return np.flatnonzero(np.asarray(observation["pedestrians_visible"]).astype(bool))
     except KeyError:
         raise KeyError("the observation has no 'pedestrians_visible' (a SocialNav-v0 observation needs it)") from None
-
-
-def _window_velocity(windows, dt: float) -> np.ndarray:
-    """The mean velocity over each observed window (N, H, 2) at ``dt``: what ``constant_velocity`` uses."""
-    return (windows[:, -1] - windows[:, 0]) / ((windows.shape[1] - 1) * dt)
 
 
 def _towards_robot(present) -> np.ndarray:
@@ -109,7 +104,7 @@ class IntentPredictor:
             if not self.dt_world:
                 raise RuntimeError("IntentPredictor(paths='constant_velocity'): call reset(env) first (the windows' dt)")
             future, bodies = constant_velocity(windows, self.dt_world, future.shape[1], pred.dt), None
-        velocity = _window_velocity(windows, self.dt_world) if self.dt_world and windows.shape[1] > 1 else None
+        velocity = window_velocity(windows, self.dt_world) if self.dt_world and windows.shape[1] > 1 else None
         heading = heading_from_motion(present, future, velocity, _towards_robot(present))
         emotion = np.broadcast_to(UNIFORM_EMOTION, pred.emotion_probs.shape) if self.uniform else pred.emotion_probs
         C = comfort_multiplier(emotion, pred.view_group_probs)
@@ -152,5 +147,5 @@ class ConstantVelocityPredictor:
         windows = np.asarray(observation["pedestrians"], dtype=float)[idx]
         future = constant_velocity(windows, self.dt, self.steps, self.step_dt)
         present = windows[:, -1]
-        heading = heading_from_motion(present, future, _window_velocity(windows, self.dt), _towards_robot(present))
+        heading = heading_from_motion(present, future, window_velocity(windows, self.dt), _towards_robot(present))
         return Forecast(present, future, self.step_dt, heading, np.full(len(idx), self.constant), idx)

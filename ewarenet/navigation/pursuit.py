@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ewarenet.navigation.geometry import length
+from ewarenet.navigation.geometry import length, to_frame
 
 
 class PurePursuit:
@@ -45,9 +45,8 @@ class PurePursuit:
         """``[v, w]`` towards the carrot; ``[0, 0]`` without a path."""
         if len(self.path) == 0:
             return np.zeros(2, np.float32)
-        d = self.carrot(np.asarray(xy, dtype=float)) - xy
-        c, s = np.cos(heading), np.sin(heading)
-        x, y = c * d[0] + s * d[1], -s * d[0] + c * d[1]
+        xy = np.asarray(xy, dtype=float)
+        x, y = to_frame(self.carrot(xy), xy, heading)
         if np.hypot(x, y) < 1e-9:
             return np.zeros(2, np.float32)
         if abs(np.arctan2(y, x)) > self.turn_in_place:

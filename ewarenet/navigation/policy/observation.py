@@ -43,9 +43,9 @@ from dataclasses import dataclass
 import numpy as np
 from gymnasium import spaces
 
-from ewarenet.contract import gait_to_image, resample
+from ewarenet.contract import gait_to_image
 from ewarenet.navigation.comfort import VEGA_SIGMAS
-from ewarenet.navigation.intent import gait_to_plane, plane_to_gait
+from ewarenet.navigation.intent import gait_to_plane, plane_to_gait, resample_newest
 
 POLICIES = ("ewarenet", "crowdmove")
 GOAL_FORMS = ("polar", "cartesian")
@@ -194,8 +194,7 @@ def trajectory_poses(observed, fps: float, model_fps: float, predicted, n_observ
     the ``observed`` windows (N, window, J, 3) at ``fps``, resampled anchored at the newest frame
     as ``IntentModel`` does (the oldest repeated where the window is shorter), then the first
     ``n_predicted`` frames of ``predicted`` (N, T_pred, J, 3)."""
-    g = np.asarray(observed, dtype=np.float32)
-    g = resample(g[:, ::-1], None, fps, model_fps)[0][:, ::-1]
+    g = resample_newest(np.asarray(observed, dtype=np.float32), None, fps, model_fps)[0]
     if g.shape[1] < n_observed:
         g = np.concatenate([np.repeat(g[:, :1], n_observed - g.shape[1], axis=1), g], axis=1)
     parts = [g[:, g.shape[1] - n_observed:]]
