@@ -102,8 +102,8 @@ def run_job(job: dict) -> dict:
 
 
 def _snapshot(planner, obs: dict, info: dict) -> dict:
-    """What a picture needs of one step: the robot's pose, the people's true emotions, and the
-    planner's forecast (robot frame, if it keeps one) with the observed gaits."""
+    """What a picture needs of one step: the robot's pose, the people's true emotions and comfort
+    radii, and the planner's forecast (robot frame, with predicted bodies, if it keeps one)."""
     snap = {"robot_xy": info["robot_xy"], "heading": info["robot_heading"], "emotion": info["emotion"],
             "comfort_radius": info["comfort_radius"]}
     forecast = (getattr(planner, "last", None) or {}).get("forecast")
@@ -133,9 +133,9 @@ def run(cfg: dict, out_dir: Path) -> dict:
                  artifact, probe.T_obs, probe.model_fps, window, body_fps, library)
     world = {"body": {"library": str(library), "fps": body_fps, "window": window}} if library else {}
     seeds = [int(cfg["seed"]) + e for e in range(int(cfg["episodes"]))]
-    jobs, skipped = [], []
+    jobs, skipped, scenarios = [], [], {}
     for sc in cfg["scenarios"]:
-        scenario = load_scenario(sc, **world)                   # a bad scenario fails before any work
+        scenario = scenarios[sc] = load_scenario(sc, **world)   # a bad scenario fails before any work
         missing = _missing_crowd(scenario)
         if missing:                     # the replays' data are not in the repository
             if cfg.get("missing_crowds", "skip") != "skip":
@@ -165,7 +165,7 @@ def run(cfg: dict, out_dir: Path) -> dict:
     if cfg["pictures"]:
         for sc in dict.fromkeys(j["scenario"] for j in jobs):
             traces = {res["method"]: res["trace"] for res in results if res["scenario"] == Path(sc).stem and res["trace"]}
-            scenario = load_scenario(sc, **world)
+            scenario = scenarios[sc]
             figures.trajectories(out_dir / f"{scenario.name}.png", scenario, traces)
             if cfg["animate"]:
                 method = cfg["animate_method"] if cfg["animate_method"] in traces else next(iter(traces))
