@@ -112,3 +112,15 @@ def test_a_replay_without_its_crowd_file_is_skipped_and_named(tmp_path, monkeypa
     assert "Skipped for want of their crowd files: gone" in (tmp_path / "run" / "nav_table.md").read_text()
     with pytest.raises(FileNotFoundError, match="no_such_scene.csv"):
         run({**cfg, "missing_crowds": "fail"}, tmp_path / "again")
+
+
+def test_the_traced_episode_keeps_its_own_map(tmp_path):
+    # paper5 jitters its obstacles per reset: the picture must draw the map the robot drove in
+    from ewarenet.navigation.benchmark import run_job
+    from ewarenet.navigation.scenario import load_scenario
+
+    job = {"scenario": "paper5", "scenario_label": "paper5", "method": "go_to_goal", "seeds": [3], "world": {},
+           "artifact": None, "body_fps": None, "window": None, "threads": 1, "record": True, "overrides": None}
+    trace = run_job(job)["trace"]
+    base = load_scenario("paper5")
+    assert base.obstacles != trace["scenario"].obstacles and len(base.obstacles) == len(trace["scenario"].obstacles)

@@ -97,7 +97,9 @@ def run_job(job: dict) -> dict:
                      "note": getattr(planner, "label", None) or spec["label"]})   # learned: + its budget
         if steps is not None:
             steps.append(_snapshot(None, obs, info))
-            trace = {"episode": ep, "steps": steps, "emotion": info["emotion"].copy(), "seed": seed}
+            # the episode's own map: obstacle_jitter moves the obstacles per reset
+            trace = {"episode": ep, "steps": steps, "emotion": info["emotion"].copy(), "seed": seed,
+                     "scenario": env.scenario}
     return {"rows": rows, "trace": trace, "scenario": job["scenario_label"], "method": job["method"]}
 
 

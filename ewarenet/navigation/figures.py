@@ -136,7 +136,7 @@ def trajectories(path: Path, scenario, traces: dict) -> Path:
     for ax in axes.flat[n:]:
         ax.axis("off")
     for ax, (method, trace) in zip(axes.flat, traces.items()):
-        _map(ax, scenario)
+        _map(ax, trace.get("scenario", scenario))          # the episode's map (obstacle jitter)
         k = _closest_step(trace)
         _draw_state(ax, trace, k)
         ep = trace["episode"]
@@ -159,7 +159,7 @@ def animate(path: Path, scenario, trace: dict, method: str, max_frames: int = 80
     fig, ax = plt.subplots(figsize=(4, 4))
     for k in range(0, steps, every):
         ax.clear()
-        _map(ax, scenario)
+        _map(ax, trace.get("scenario", scenario))          # the episode's map (obstacle jitter)
         _draw_state(ax, trace, k, tail=30)
         ax.set_title(f"{scenario.name} / {method}: t = {k * trace['episode'].dt:.1f} s", fontsize=8)
         fig.canvas.draw()
