@@ -13,9 +13,9 @@ checkpoint; a fresh run refuses a directory that holds another), ``config.yaml``
 ``split.json`` (which gait went where), ``metrics.json`` (test metrics of the best checkpoint) and
 ``export/`` (the artifacts and ``manifest.json``, their index).
 
-The steps live beside it: the config checks in ``ewarenet/checks.py``, the run's identity, resume
-rules and files in ``ewarenet/runs.py``, the pipeline's emotion stage and the export in
-``ewarenet/pipeline.py`` (each task exports itself), the callbacks and the logger in ``conf/``.
+The steps live beside it: the config checks in ``ewarenet/training/checks.py``, the run's identity, resume
+rules and files in ``ewarenet/training/runs.py``, the pipeline's emotion stage and the export in
+``ewarenet/training/pipeline.py`` (each task exports itself), the callbacks and the logger in ``conf/``.
 """
 from __future__ import annotations
 
@@ -29,10 +29,10 @@ import hydra  # noqa: E402
 import lightning as L  # noqa: E402
 from omegaconf import DictConfig  # noqa: E402
 
-from ewarenet.callbacks import fit_record, instantiate_callbacks  # noqa: E402
-from ewarenet.checks import prepare  # noqa: E402
-from ewarenet.pipeline import export_best, train_emotion_stage  # noqa: E402
-from ewarenet.runs import (  # noqa: E402
+from ewarenet.training.callbacks import fit_record, instantiate_callbacks  # noqa: E402
+from ewarenet.training.checks import prepare  # noqa: E402
+from ewarenet.training.pipeline import export_best, train_emotion_stage  # noqa: E402
+from ewarenet.training.runs import (  # noqa: E402
     environment, finish_run, register_resolvers, resume_checkpoint, run_record, start_run, write_split)
 
 register_resolvers()        # ${run_tag:} in conf/train.yaml's run and sweep directories

@@ -30,7 +30,7 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-from ewarenet.embedding import gait_to_image, gait_to_image_cv2  # noqa: E402
+from ewarenet.models.embedding import gait_to_image, gait_to_image_cv2  # noqa: E402
 from ewarenet.models.ecn import ECN, ECNConfig  # noqa: E402
 
 CPU_NET = dict(image_size=[32, 32], channels=[8, 16, 8], padding=1, head="pooled")   # conf/model/ecn_cpu.yaml

@@ -33,8 +33,11 @@ from hydra import compose, initialize_config_dir  # noqa: E402
 from hydra.utils import instantiate  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
 
-from ewarenet import contract, export_onnx  # noqa: E402
-from ewarenet.export import EmotionArtifact, IntentArtifact, IntentCore, intent_manifest, load_artifact  # noqa: E402
+from ewarenet import contract  # noqa: E402
+from ewarenet.export import onnx as export_onnx  # noqa: E402
+from ewarenet.export.artifacts import EmotionArtifact, IntentArtifact, IntentCore  # noqa: E402
+from ewarenet.export.manifests import intent_manifest  # noqa: E402
+from ewarenet.export.torchscript import load_artifact  # noqa: E402
 
 
 def percentiles(fn, repeats: int, warmup: int = 3) -> tuple[float, float]:

@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from ewarenet.formats.ntu import parse_skeleton, read_ntu_dir, read_ntu_file  # noqa: E402
+from ewarenet.data.formats.ntu import parse_skeleton, read_ntu_dir, read_ntu_file  # noqa: E402
 
 LINE = " ".join(["%.7g"] * 11) + " %d"
 

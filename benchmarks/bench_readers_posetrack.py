@@ -26,8 +26,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from ewarenet.formats.posetrack import read_posetrack_dir  # noqa: E402
-from ewarenet.skeleton import COCO17_NAMES  # noqa: E402
+from ewarenet.data.formats.posetrack import read_posetrack_dir  # noqa: E402
+from ewarenet.data.skeleton import COCO17_NAMES  # noqa: E402
 
 # mid-hip-relative offsets in body heights (image y down); None = never annotated (the ears)
 OFFSETS = np.array([

@@ -21,8 +21,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 os.environ.setdefault("EWARENET_ROOT", str(ROOT))
 
-from evaluate import load_run, pick_checkpoint, test_metrics  # noqa: E402
-from ewarenet.emotion_eval import test_emotion  # noqa: E402
+from ewarenet.training.evaluation.runs import load_run, pick_checkpoint, test_metrics  # noqa: E402
+from ewarenet.training.evaluation.emotion import test_emotion  # noqa: E402
 
 METRICS = ("emotion_acc", "emotion_balanced_acc")
 

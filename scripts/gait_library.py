@@ -1,4 +1,4 @@
-"""Write the navigation world's gait library (``ewarenet.gait_library``) for a run exported before the
+"""Write the navigation world's gait library (``ewarenet.export.gait_library``) for a run exported before the
 export wrote one:
 
     python scripts/gait_library.py --out outputs/<run>/export/gait_library.npz
@@ -15,7 +15,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from ewarenet.gait_library import PER_EMOTION, SECONDS, write_gait_library  # noqa: E402
+from ewarenet.export.gait_library import PER_EMOTION, SECONDS, write_gait_library  # noqa: E402
 
 
 def main(argv=None) -> Path:

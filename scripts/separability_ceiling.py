@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 os.environ.setdefault("EWARENET_ROOT", str(ROOT))
 
-from ewarenet.synthetic import STYLE_NAMES  # noqa: E402
+from ewarenet.data.synthetic import STYLE_NAMES  # noqa: E402
 
 
 def lda_accuracy(x_train: np.ndarray, y_train: np.ndarray, x_test: np.ndarray, y_test: np.ndarray) -> float:

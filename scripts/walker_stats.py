@@ -22,13 +22,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 os.environ.setdefault("EWARENET_ROOT", str(ROOT))
 
-from ewarenet.capture import STAT_NAMES, gait_stats  # noqa: E402
+from ewarenet.data.capture import STAT_NAMES, gait_stats  # noqa: E402
 
 SHARED = ROOT.parent / "shared" / "data"
 
 
 def real_sources() -> dict[str, list[np.ndarray]]:
-    from ewarenet.formats.ewalk_h5 import read_ewalk_dir
+    from ewarenet.data.formats.ewalk_h5 import read_ewalk_dir
 
     out = {}
     for name, root, kw in (("EWalk samples", SHARED / "ewalk", dict(label_map=["happy", "angry", "sad", "neutral"])),

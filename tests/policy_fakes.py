@@ -34,6 +34,6 @@ class CountingIntent:
 
 def gait_library(path) -> str:
     """A synthetic gait library (the training package's, 30 fps) at ``path``."""
-    from ewarenet.gait_library import write_gait_library
+    from ewarenet.export.gait_library import write_gait_library
 
     return str(write_gait_library(path, fps=30.0, seed=0))

@@ -6,7 +6,7 @@ import hydra
 import numpy as np
 import pytest
 
-from ewarenet.formats.actors import actor_from_key
+from ewarenet.data.formats.actors import actor_from_key
 
 
 @pytest.mark.parametrize("key, actor", [

@@ -1,15 +1,15 @@
-"""The affective features (ewarenet.affect) on hand-made skeletons, against values worked out by hand."""
+"""The affective features (ewarenet.models.affect) on hand-made skeletons, against values worked out by hand."""
 import math
 
 import numpy as np
 import pytest
 import torch
 
-from ewarenet import affect
-from ewarenet.affect import FEATURES, affective_features
+from ewarenet.models import affect
+from ewarenet.models.affect import FEATURES, affective_features
 from ewarenet.models.affective import AffectiveConfig, AffectiveNet, RunningStandardize
-from ewarenet.skeleton import body_heading, rotate_y
-from ewarenet.synthetic import synthetic_emotion_records
+from ewarenet.data.skeleton import body_heading, rotate_y
+from ewarenet.data.synthetic import synthetic_emotion_records
 
 FPS = 30.0
 # a standing skeleton, heading 0 (faces -z, left side at -x), canonical joint order

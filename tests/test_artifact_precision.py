@@ -6,10 +6,10 @@ import pytest
 import torch
 from torch import nn
 
-from ewarenet.export import EmotionArtifact, ForecasterArtifact, IntentArtifact
+from ewarenet.export.artifacts import EmotionArtifact, ForecasterArtifact, IntentArtifact
 from ewarenet.models.ecn import ECNConfig, EmotionNet
 from ewarenet.models.transformer import EmotionForecaster, ForecasterConfig
-from ewarenet.synthetic import synthetic_emotion_records
+from ewarenet.data.synthetic import synthetic_emotion_records
 
 T_OBS, T_PRED = 30, 10
 # position_std of the synthetic walkers in last_frame coordinates is about 0.35 m (mean over joints)

@@ -54,7 +54,7 @@ def test_benchmark_runs_and_measures(script, tmp_path):
 
 
 def _onnx_installed() -> bool:
-    from ewarenet.export_onnx import available
+    from ewarenet.export.onnx import available
 
     return available()
 
@@ -62,8 +62,8 @@ def _onnx_installed() -> bool:
 def test_intent_benchmark_runs_with_an_exported_artifact(tmp_path):
     """bench_intent.py with --artifact: its own models (built from the composed config) and a real
     intent.pt as export writes it (untrained: latency does not depend on the weights)."""
-    from ewarenet.export import export_intent
-    from ewarenet.tasks.forecast import ForecastTask
+    from ewarenet.export.intent import export_intent
+    from ewarenet.training.tasks.forecast import ForecastTask
 
     task = ForecastTask({"name": "transformer", "d_model": 16, "heads": 2, "enc_layers": 1, "dec_layers": 1,
                          "ff": 32}, obs_frames=30, pred_frames=10)

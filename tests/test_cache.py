@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ewarenet.formats import folder
-from ewarenet.formats.ntu import read_ntu_dir
-from ewarenet.formats.posetrack import read_posetrack_dir
-from ewarenet.records import GaitRecord, ReadResult, Skip
+from ewarenet.data.formats import folder
+from ewarenet.data.formats.ntu import read_ntu_dir
+from ewarenet.data.formats.posetrack import read_posetrack_dir
+from ewarenet.data.records import GaitRecord, ReadResult, Skip
 from tests.test_formats_ntu import GOOD, _records_equal, make_corpus
 from tests.test_formats_posetrack import _count_reads, _same, make_tree
 
@@ -46,7 +46,7 @@ def test_crafted_files_in_the_cache_folder_never_run_code(tmp_path, monkeypatch,
     (cache / f"{built[0].stem}.pkl").write_bytes(payload)   # and where the old pickle cache lived
 
     n = len(reads)
-    with caplog.at_level(logging.WARNING, logger="ewarenet.formats.folder"):
+    with caplog.at_level(logging.WARNING, logger="ewarenet.data.formats.folder"):
         second = read_posetrack_dir(root, cache_dir=cache, **KW)
     assert not (tmp_path / "marker").exists()
     _same(first, second)
@@ -114,7 +114,7 @@ def test_a_cache_that_fails_to_parse_is_logged_and_rebuilt(tmp_path, monkeypatch
     n = len(reads)
     (path,) = cache.glob("*.npz")
     corrupt(path)
-    with caplog.at_level(logging.WARNING, logger="ewarenet.formats.folder"):
+    with caplog.at_level(logging.WARNING, logger="ewarenet.data.formats.folder"):
         _same(first, read_posetrack_dir(root, cache_dir=cache, **KW))
     assert len(reads) == 2 * n and f"cache {path} unreadable" in caplog.text
     _same(first, read_posetrack_dir(root, cache_dir=cache, **KW))
@@ -206,7 +206,7 @@ def test_round_trip(tmp_path, make):
 def test_records_that_json_would_alter_are_not_cached(tmp_path, caplog, meta):
     def build():
         return ReadResult([GaitRecord(key="a", gait=np.zeros((2, 16, 3), np.float32), meta=meta)])
-    with caplog.at_level(logging.WARNING, logger="ewarenet.formats.folder"):
+    with caplog.at_level(logging.WARNING, logger="ewarenet.data.formats.folder"):
         got = folder.cached("t", 1, {}, [], tmp_path, tmp_path / "cache", build)
     assert got.records[0].meta == meta and "could not write cache" in caplog.text
     assert not list((tmp_path / "cache").glob("*"))       # nothing half-written left behind
@@ -214,7 +214,7 @@ def test_records_that_json_would_alter_are_not_cached(tmp_path, caplog, meta):
 
 def test_an_unwritable_cache_folder_only_costs_the_cache(tmp_path, caplog):
     (tmp_path / "cache").write_text("a file where the folder should be")
-    with caplog.at_level(logging.WARNING, logger="ewarenet.formats.folder"):
+    with caplog.at_level(logging.WARNING, logger="ewarenet.data.formats.folder"):
         got = folder.cached("t", 1, {}, [], tmp_path, tmp_path / "cache", _mixed)
     _equal(_mixed(), got)
     assert "could not write cache" in caplog.text

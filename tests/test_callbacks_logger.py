@@ -6,8 +6,8 @@ import pytest
 import torch
 from lightning.pytorch.callbacks import EarlyStopping, LearningRateMonitor, ModelCheckpoint
 
-from ewarenet.callbacks import StampRun, StartEpoch, instantiate_callbacks
-from ewarenet.runs import CHECKPOINT_KEY, config_hash
+from ewarenet.training.callbacks import StampRun, StartEpoch, instantiate_callbacks
+from ewarenet.training.runs import CHECKPOINT_KEY, config_hash
 
 SMOKE = ["experiment=smoke", "trainer.max_epochs=1", "test=false", "export=false"]
 RUN = {"monitor": "val/emotion_acc", "mode": "max", "identity": {"run_id": "r1", "config_hash": "h", "seed": 0}}

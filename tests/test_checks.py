@@ -1,10 +1,10 @@
-"""train.py's config checks (ewarenet/checks.py): the data/model pairing message lists what conf/ ships."""
+"""train.py's config checks (ewarenet/training/checks.py): the data/model pairing message lists what conf/ ships."""
 import textwrap
 
 import pytest
 from omegaconf import OmegaConf
 
-from ewarenet.checks import check_pairing, options_by_kind, prepare
+from ewarenet.training.checks import check_pairing, options_by_kind, prepare
 from tests.conftest import ROOT
 
 
@@ -39,10 +39,10 @@ def test_a_new_option_is_listed_without_touching_the_check(tmp_path):
     """One yaml in conf/data and one in conf/model (inheriting their _target_ through defaults) are
     named in the message: nothing lists options by hand."""
     for path, text in {
-        "data/base/mine.yaml": "_target_: ewarenet.datamodules.forecast.ForecastDataModule\nname: ???\n",
+        "data/base/mine.yaml": "_target_: ewarenet.training.datamodules.forecast.ForecastDataModule\nname: ???\n",
         "data/my_walks.yaml": "defaults:\n  - base/mine@_here_\n  - _self_\nname: my_walks\n",
-        "data/my_gaits.yaml": "_target_: ewarenet.datamodules.emotion.EmotionDataModule\n",
-        "model/shared.yaml": "_target_: ewarenet.tasks.forecast.ForecastTask\n",
+        "data/my_gaits.yaml": "_target_: ewarenet.training.datamodules.emotion.EmotionDataModule\n",
+        "model/shared.yaml": "_target_: ewarenet.training.tasks.forecast.ForecastTask\n",
         "model/my_forecaster.yaml": "defaults:\n  - /model/shared\n  - _self_\n",
         "model/broken.yaml": "_target_: no_such_package.Task\n",
     }.items():

@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ewarenet import contract, skeleton
+from ewarenet import contract
+from ewarenet.data import skeleton
 from ewarenet.contract import LAYOUTS, First, Layout, Mean, to_canonical, validate_manifest
 from tests import skeleton_reference as ref
 
@@ -140,7 +141,7 @@ def test_a_table_naming_an_unknown_joint_fails_at_definition():
 @pytest.mark.parametrize("fps_in,fps_out", [(25.0, 30.0), (30.0, 25.0), (60.0, 30.0), (30.0, 30.0), (10.0, 30.0),
                                             (29.97, 30.0), (50.0, 12.5), (120.0, 7.0)])
 def test_resample_matches_the_training_windows(fps_in, fps_out):
-    from ewarenet.datamodules import forecast
+    from ewarenet.training.datamodules import forecast
 
     # training windows and consumers resample with one function
     assert forecast.resample is contract.resample
@@ -195,7 +196,7 @@ EXTRA = {"config_hash": "abc123", "seed": 3, "source_checkpoint": "checkpoints/b
 
 def real_manifests() -> dict:
     """Manifests as the export functions write them today, through JSON (what a consumer reads)."""
-    from ewarenet.export import emotion_manifest, intent_manifest
+    from ewarenet.export.manifests import emotion_manifest, intent_manifest
     from ewarenet.models.ecn import ECNConfig, EmotionNet
 
     out = {}
@@ -277,8 +278,7 @@ def test_index_parse_and_require():
 
 # --- what importing the contract pulls in -----------------------------------------------------
 FORBIDDEN = ("torch", "lightning", "pytorch_lightning", "hydra", "omegaconf", "torchmetrics", "onnxruntime", "cv2",
-             "ewarenet.models", "ewarenet.tasks", "ewarenet.datamodules", "ewarenet.export", "ewarenet.embedding",
-             "ewarenet.skeleton", "ewarenet.formats")
+             "ewarenet.models", "ewarenet.training", "ewarenet.export", "ewarenet.data")        # the training side's rooms
 
 USE_CONTRACT = r"""
 import json, sys
@@ -313,4 +313,4 @@ def test_the_contract_imports_neither_torch_nor_the_training_package(tmp_path):
     assert imported(out["modules"]) == []
     ours = [k for k in out["modules"] if k.split(".")[0] == "ewarenet"]
     assert ours and all(k in ("ewarenet", "ewarenet.contract") or k.startswith("ewarenet.contract.") for k in ours)
-    assert imported(["torch.nn", "ewarenet.tasks.forecast", "torchvision"]) == ["ewarenet.tasks", "torch"]
+    assert imported(["torch.nn", "ewarenet.training.tasks.forecast", "torchvision"]) == ["ewarenet.training", "torch"]

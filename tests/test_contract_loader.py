@@ -10,16 +10,17 @@ from ewarenet import contract
 from tests.test_contract import EXTRA, _stats, clean_run, imported
 
 ALLOWED_TORCH = ("lightning", "pytorch_lightning", "hydra", "omegaconf", "torchmetrics", "ewarenet.models",
-                 "ewarenet.tasks", "ewarenet.datamodules", "ewarenet.export", "ewarenet.embedding",
-                 "ewarenet.skeleton", "ewarenet.formats")          # forbidden even where torch is allowed
+                 "ewarenet.training", "ewarenet.export", "ewarenet.data")   # forbidden even where torch is allowed
 
 
 @pytest.fixture(scope="module")
 def export_dir(tmp_path_factory):
     """ecn.pt, forecaster.pt and intent.pt as train.py writes them, from tiny untrained models."""
-    from ewarenet.export import export_emotion_net, export_intent, load_artifact
+    from ewarenet.export.emotion import export_emotion_net
+    from ewarenet.export.intent import export_intent
+    from ewarenet.export.torchscript import load_artifact
     from ewarenet.models.ecn import ECNConfig, EmotionNet
-    from ewarenet.tasks.forecast import ForecastTask
+    from ewarenet.training.tasks.forecast import ForecastTask
 
     torch.manual_seed(0)
     out = tmp_path_factory.mktemp("export")

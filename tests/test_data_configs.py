@@ -2,7 +2,7 @@
 import hydra
 import pytest
 
-from ewarenet.records import DataError
+from ewarenet.data.records import DataError
 
 
 def _datamodule(train_cfg, overrides):

@@ -2,7 +2,9 @@ import numpy as np
 import pytest
 import torch
 
-from ewarenet.embedding import (PROXEMO_VIEW_ANGLES, class_index, fit_length, fit_length_np, gait_to_image,
+from ewarenet.contract.gait_image import fit_length as fit_length_np
+
+from ewarenet.models.embedding import (PROXEMO_VIEW_ANGLES, class_index, fit_length, gait_to_image,
                                 gait_to_image_cv2, view_group)
 
 

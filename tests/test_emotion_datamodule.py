@@ -3,10 +3,10 @@ import json
 import numpy as np
 import pytest
 
-from ewarenet.datamodules.emotion import EmotionDataModule
-from ewarenet.embedding import view_group
-from ewarenet.records import GaitRecord, ReadResult, Skip
-from ewarenet.skeleton import body_heading
+from ewarenet.training.datamodules.emotion import EmotionDataModule
+from ewarenet.models.embedding import view_group
+from ewarenet.data.records import GaitRecord, ReadResult, Skip
+from ewarenet.data.skeleton import body_heading
 
 
 def _source(n=40, t=(20, 75), labelled=True, subjects=None):
@@ -172,7 +172,7 @@ def test_view_accuracy_at_random_headings_is_logged_from_the_random_views():
     import torch
 
     from ewarenet.models.ecn import split_probabilities
-    from ewarenet.tasks.emotion import EmotionTask
+    from ewarenet.training.tasks.emotion import EmotionTask
 
     dm = EmotionDataModule(_source(n=80), seed=0, batch_size=16)
     dm.setup()

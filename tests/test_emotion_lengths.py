@@ -7,11 +7,12 @@ import numpy as np
 import pytest
 import torch
 
-from ewarenet.datamodules.emotion import EmotionDataModule
-from ewarenet.embedding import DEGREES_PER_GROUP, fit_length_np
-from ewarenet.records import GaitRecord, ReadResult
-from ewarenet.skeleton import body_heading, rotate_y
-from ewarenet.synthetic import synthetic_emotion_records
+from ewarenet.training.datamodules.emotion import EmotionDataModule
+from ewarenet.contract.gait_image import fit_length
+from ewarenet.models.embedding import DEGREES_PER_GROUP
+from ewarenet.data.records import GaitRecord, ReadResult
+from ewarenet.data.skeleton import body_heading, rotate_y
+from ewarenet.data.synthetic import synthetic_emotion_records
 from tests.conftest import ROOT
 
 FRAMES = 100       # longer than gait_length (75), so every window up to 75 frames fits in a gait
@@ -62,7 +63,7 @@ def test_defaults_give_todays_items_bit_for_bit():
         torch.manual_seed(5)
         for i, item in enumerate(items):
             g, v = divmod(i, 4)
-            gait = fit_length_np(records[dm.split_keys[split][g]].gait, 75)
+            gait = fit_length(records[dm.split_keys[split][g]].gait, 75)
             if split == "train":            # the one draw per item: the angle inside its group
                 angle = (int(ds.groups[v]) + float(torch.rand(()))) * DEGREES_PER_GROUP
             else:
@@ -166,7 +167,8 @@ def _walks(n=3) -> torch.Tensor:
 @pytest.fixture(scope="module")
 def ecn_pt(tmp_path_factory):
     """``ecn.pt`` of a tiny untrained network, with center_root false and true."""
-    from ewarenet.export import export_emotion_net, load_artifact
+    from ewarenet.export.emotion import export_emotion_net
+    from ewarenet.export.torchscript import load_artifact
     from ewarenet.models.ecn import ECNConfig, EmotionNet
 
     def make(center_root: bool):
@@ -201,7 +203,7 @@ def test_ecn_pt_with_center_root_false_sees_the_trajectory(ecn_pt):
 def test_the_gate_input_keeps_the_trajectory(ecn_pt):
     """intent.pt feeds its emotion network frame.emotion_input (relative to the last observed root):
     with center_root false the network sees the same as it does given the raw gaits."""
-    from ewarenet.frame import ForecastFrame
+    from ewarenet.models.frame import ForecastFrame
 
     g = _walks()
     mask = torch.ones(g.shape[:3], dtype=torch.bool)
@@ -219,8 +221,8 @@ def test_train_on_walk_emotion_data_with_the_trajectory(train_cfg):
     import json
     from pathlib import Path
 
-    from ewarenet.export import load_artifact
-    from ewarenet.tasks.emotion import EmotionTask
+    from ewarenet.export.torchscript import load_artifact
+    from ewarenet.training.tasks.emotion import EmotionTask
     from train import train
 
     cfg = train_cfg(["model=ecn_cpu", "data=synthetic_walk_emotion", "data.source.n=48", "data.batch_size=32",

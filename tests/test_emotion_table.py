@@ -12,10 +12,10 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
-from ewarenet.datamodules.emotion import ViewDataset
-from ewarenet.emotion_eval import (class_metrics_where_absent, confusion_from_text, confusion_text, transfer_dataset,
+from ewarenet.training.datamodules.emotion import ViewDataset
+from ewarenet.training.evaluation.emotion import (class_metrics_where_absent, confusion_from_text, confusion_text, transfer_dataset,
                                    transfer_set, window_dataset)
-from ewarenet.records import GaitRecord, ReadResult
+from ewarenet.data.records import GaitRecord, ReadResult
 from tests.conftest import ROOT, compose_train
 
 SCRIPT = ROOT / "scripts" / "reproduce_emotion_table.sh"
@@ -182,7 +182,7 @@ def test_emotion_table_has_confusion_pictures_and_accuracy_against_window_length
 
 
 def test_a_transfer_section_shows_undefined_recall_as_a_dash():
-    from evaluate import aggregate, to_markdown
+    from ewarenet.training.evaluation.tables import aggregate, to_markdown
 
     base = {"kind": "emotion", "data": "synthetic", "model": "ecn_cpu", "experiment": None, "config_hash": "h",
             "seed": 0, "fold": None, "selected_on_reported_split": False}

@@ -5,12 +5,13 @@ import lightning as L
 import pytest
 import torch
 
-from ewarenet.datamodules.emotion import EmotionDataModule
-from ewarenet.export import export_intent, load_artifact
+from ewarenet.training.datamodules.emotion import EmotionDataModule
+from ewarenet.export.intent import export_intent
+from ewarenet.export.torchscript import load_artifact
 from ewarenet.models.emotion_registry import build_emotion_model, emotion_config, emotion_models
-from ewarenet.synthetic import synthetic_emotion_records
-from ewarenet.tasks.emotion import EmotionTask
-from ewarenet.tasks.forecast import ForecastTask
+from ewarenet.data.synthetic import synthetic_emotion_records
+from ewarenet.training.tasks.emotion import EmotionTask
+from ewarenet.training.tasks.forecast import ForecastTask
 
 # the smallest useful configuration of each registered emotion model
 TINY = {

@@ -1,5 +1,5 @@
 """Every shipped experiment composes with each data and model option: it either instantiates (and
-passes train.py's checks, ewarenet/checks.py) or fails up front with a ValueError that lists what it supports."""
+passes train.py's checks, ewarenet/training/checks.py) or fails up front with a ValueError that lists what it supports."""
 import pytest
 from omegaconf import OmegaConf, open_dict
 
@@ -24,7 +24,7 @@ def test_experiment_composes_with_every_option_or_says_what_it_supports(experime
     from hydra import compose, initialize_config_dir
     from hydra.core.hydra_config import HydraConfig
 
-    from ewarenet.checks import prepare
+    from ewarenet.training.checks import prepare
 
     supported, refused, partnered = [], [], []
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):

@@ -1,7 +1,7 @@
 import pytest
 import torch
 
-from ewarenet.metrics import ForecastErrors, per_step_errors
+from ewarenet.training.metrics import ForecastErrors, per_step_errors
 from ewarenet.models.constant_velocity import ConstantVelocity
 from ewarenet.models.masks import last_observed
 from ewarenet.models.root_velocity import RootVelocity

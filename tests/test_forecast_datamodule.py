@@ -3,9 +3,9 @@ import json
 import numpy as np
 import pytest
 
-from ewarenet.datamodules.forecast import ForecastDataModule, resample
-from ewarenet.records import GaitRecord, ReadResult
-from ewarenet.synthetic import synthetic_emotion_records
+from ewarenet.training.datamodules.forecast import ForecastDataModule, resample
+from ewarenet.data.records import GaitRecord, ReadResult
+from ewarenet.data.synthetic import synthetic_emotion_records
 
 
 def _walks(n=24, frames=120, seed=0):

@@ -11,7 +11,7 @@ import h5py
 import numpy as np
 import pytest
 
-from ewarenet.formats import (
+from ewarenet.data.formats import (
     EWALK_LABEL_MAP,
     STEP_CODE_LABEL_MAP,
     find_ewalk_pairs,
@@ -19,9 +19,9 @@ from ewarenet.formats import (
     read_ewalk_h5,
     resolve_label_map,
 )
-from ewarenet.formats.actors import actor_from_key
-from ewarenet.records import DataError
-from ewarenet.skeleton import EMOTIONS
+from ewarenet.data.formats.actors import actor_from_key
+from ewarenet.data.records import DataError
+from ewarenet.data.skeleton import EMOTIONS
 
 HAPPY, SAD, ANGRY, NEUTRAL = (EMOTIONS.index(e) for e in ("happy", "sad", "angry", "neutral"))
 

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from ewarenet.formats.npz import read_npz, read_npz_dir, write_npz
-from ewarenet.records import DataError, GaitRecord
+from ewarenet.data.formats.npz import read_npz, read_npz_dir, write_npz
+from ewarenet.data.records import DataError, GaitRecord
 
 
 def _write(path, **arrays):

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ewarenet.formats import folder, ntu
-from ewarenet.formats.ntu import (
+from ewarenet.data.formats import folder, ntu
+from ewarenet.data.formats.ntu import (
     NTU_TRAIN_CAMERAS,
     NTU_TRAIN_SUBJECTS,
     READER_VERSION,
@@ -22,8 +22,8 @@ from ewarenet.formats.ntu import (
     read_ntu_dir,
     read_ntu_file,
 )
-from ewarenet.records import DataError
-from ewarenet.skeleton import NTU25_TO_CANONICAL
+from ewarenet.data.records import DataError
+from ewarenet.data.skeleton import NTU25_TO_CANONICAL
 
 REAL = "ntu/S001C001P001R001A001.skeleton"
 ID_A, ID_B, ID_C, ID_D = "72057594037931101", "72057594037931102", "72057594037931115", "72057594037931120"
@@ -413,7 +413,7 @@ def test_read_dir_filters_and_misnamed(tmp_path, caplog):
     sk = make_corpus(tmp_path)
     (tmp_path / "missing.txt").write_text(f"header\n\n {GOOD[0]} \n{BROKEN_STEM}\n")
     write_skeleton(sk / "walk_copy.skeleton", pair_walk(16))
-    with caplog.at_level(logging.INFO, logger="ewarenet.formats.ntu"):
+    with caplog.at_level(logging.INFO, logger="ewarenet.data.formats.ntu"):
         res = read_ntu_dir(tmp_path, missing_list=tmp_path / "missing.txt", progress=False, workers=1)
     assert sorted({r.sequence for r in res.records}) == sorted(GOOD[1:])
     assert [(Path(s.path).name, s.where) for s in res.skipped] == [("walk_copy.skeleton", "file")]
@@ -430,7 +430,7 @@ def test_read_dir_filters_and_misnamed(tmp_path, caplog):
 
 def test_read_dir_reports_dropped_bodies(tmp_path, caplog):
     ghost_walk(tmp_path)
-    with caplog.at_level(logging.INFO, logger="ewarenet.formats.ntu"):
+    with caplog.at_level(logging.INFO, logger="ewarenet.data.formats.ntu"):
         res = read_ntu_dir(tmp_path, progress=False, workers=1)
     assert len(res.records) == 2
     assert sorted(s.where for s in res.skipped) == sorted([f"body {ID_C}", f"body {ID_D}"])

@@ -12,16 +12,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ewarenet.formats import posetrack
-from ewarenet.formats.posetrack import (
+from ewarenet.data.formats import posetrack
+from ewarenet.data.formats.posetrack import (
     READER_VERSION,
     WALKING_BAND,
     list_posetrack_files,
     read_posetrack_dir,
     read_posetrack_file,
 )
-from ewarenet.records import DataError
-from ewarenet.skeleton import COCO17_NAMES, COCO17_LIMBS, JOINT_INDEX
+from ewarenet.data.records import DataError
+from ewarenet.data.skeleton import COCO17_NAMES, COCO17_LIMBS, JOINT_INDEX
 
 FPS = 30.0
 KP = {n: i for i, n in enumerate(COCO17_NAMES)}
@@ -471,7 +471,7 @@ def test_workers_2_equals_1(tmp_path):
 
 
 def test_no_torch_import():
-    code = ("import sys; import ewarenet.formats.posetrack; "
+    code = ("import sys; import ewarenet.data.formats.posetrack; "
             "sys.exit('torch' in sys.modules or 'lightning' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code], timeout=60).returncode == 0
 

@@ -1,4 +1,4 @@
-"""One forecasting frame (``ewarenet.frame``) for training and export: every ``coords``, with masked
+"""One forecasting frame (``ewarenet.models.frame``) for training and export: every ``coords``, with masked
 joints and hidden roots, eager vs scripted vs the training path (the task on a batch, the
 datamodule's statistics) vs the exported ``intent.pt``; and the definition the datamodule had
 before (``_reference_transform``, its numpy code) as the oracle, so training computes what it did."""
@@ -8,12 +8,15 @@ import numpy as np
 import pytest
 import torch
 
-from ewarenet.datamodules.forecast import ForecastDataModule
-from ewarenet.export import IntentArtifact, export_emotion_net, export_intent, load_artifact
-from ewarenet.frame import COORDS, ForecastFrame
+from ewarenet.training.datamodules.forecast import ForecastDataModule
+from ewarenet.export.artifacts import IntentArtifact
+from ewarenet.export.emotion import export_emotion_net
+from ewarenet.export.intent import export_intent
+from ewarenet.export.torchscript import load_artifact
+from ewarenet.models.frame import COORDS, ForecastFrame
 from ewarenet.models.ecn import ECNConfig, EmotionNet
-from ewarenet.records import GaitRecord, ReadResult
-from ewarenet.tasks.forecast import ForecastTask
+from ewarenet.data.records import GaitRecord, ReadResult
+from ewarenet.training.tasks.forecast import ForecastTask
 
 T_OBS, T_PRED = 8, 4
 

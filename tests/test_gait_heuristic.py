@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 import torch
 
-from ewarenet.datamodules.emotion import ViewDataset
-from ewarenet.embedding import class_index
+from ewarenet.training.datamodules.emotion import ViewDataset
+from ewarenet.models.embedding import class_index
 from ewarenet.models.ecn import split_probabilities
 from ewarenet.models.gait_heuristic import GaitHeuristic, GaitHeuristicConfig
-from ewarenet.synthetic import synthetic_emotion_records
+from ewarenet.data.synthetic import synthetic_emotion_records
 
 
 def walkers(n: int, style_noise: float = 1.0, seed: int = 0):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ewarenet.contract import validate_index
-from ewarenet.gait_library import FILE_NAME, SEED_OFFSET, write_gait_library
+from ewarenet.export.gait_library import FILE_NAME, SEED_OFFSET, write_gait_library
 from ewarenet.navigation.body import load_library, read_gait_file
 
 
@@ -37,8 +37,8 @@ def test_the_script_takes_the_artifacts_fps_and_seed_from_the_index(tmp_path):
 
 
 def test_the_forecasters_export_writes_it_beside_intent_pt(tmp_path):
-    from ewarenet.export import export_forecaster
-    from ewarenet.tasks.forecast import ForecastTask
+    from ewarenet.export.intent import export_forecaster
+    from ewarenet.training.tasks.forecast import ForecastTask
 
     task = ForecastTask({"name": "zero_velocity"}, obs_frames=8, pred_frames=4)
     stats = {"position_mean": task.norm_mean.tolist(), "position_std": task.norm_std.tolist()}

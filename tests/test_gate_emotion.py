@@ -4,8 +4,8 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
-from ewarenet.skeleton import NUM_EMOTIONS, NUM_JOINTS
-from ewarenet.tasks.forecast import TEST_EMOTIONS, ForecastTask
+from ewarenet.data.skeleton import NUM_EMOTIONS, NUM_JOINTS
+from ewarenet.training.tasks.forecast import TEST_EMOTIONS, ForecastTask
 
 NET = {"name": "transformer", "d_model": 16, "heads": 2, "enc_layers": 1, "dec_layers": 1, "ff": 32}
 N, T = 40, 10
@@ -113,7 +113,7 @@ def test_training_ignores_the_test_time_emotion(monkeypatch):
 
 
 def test_evaluate_lists_emotions_only_for_forecasters_trained_with_one(tmp_path):
-    from evaluate import emotions_to_test
+    from ewarenet.training.evaluation.runs import emotions_to_test
 
     for name, source in (("gated", "labels"), ("plain", "none")):
         (tmp_path / name).mkdir()

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from ewarenet.tasks.forecast import ForecastTask
+from ewarenet.training.tasks.forecast import ForecastTask
 
 pytestmark = pytest.mark.slow
 
@@ -58,7 +58,7 @@ def test_intent_pipeline_roundtrip(train_cfg, tmp_path):
     run = Path(cfg.paths.output_dir)
     export = run / "export"
     index = json.loads((export / "manifest.json").read_text())
-    from ewarenet.export_onnx import available
+    from ewarenet.export.onnx import available
 
     onnx = ["ecn.onnx", "forecaster.onnx", "intent.onnx"] if available() and cfg.export_onnx else []
     assert sorted(index) == sorted(["ecn.pt", "forecaster.pt", "intent.pt"] + onnx)
@@ -100,9 +100,9 @@ def test_2d_pipeline_with_projected_emotion_network(train_cfg, tmp_path):
     emotion walkers, and intent.pt takes (N, T_obs, 16, 2)."""
     import numpy as np
 
-    from ewarenet.formats.npz import write_npz
-    from ewarenet.records import GaitRecord
-    from ewarenet.synthetic import synthetic_emotion_records
+    from ewarenet.data.formats.npz import write_npz
+    from ewarenet.data.records import GaitRecord
+    from ewarenet.data.synthetic import synthetic_emotion_records
     from train import train
 
     recs = synthetic_emotion_records(40, 1, frames=80, mode="walk").records

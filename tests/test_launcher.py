@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from ewarenet.runs import is_rank_zero
+from ewarenet.training.runs import is_rank_zero
 from tests.conftest import ROOT
 
 pytest.importorskip("hydra_plugins.hydra_submitit_launcher", reason="the .[slurm] extra is not installed")

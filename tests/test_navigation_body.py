@@ -185,24 +185,27 @@ def test_check_env_passes_with_bodies_and_the_crowd_walks_as_without(tmp_path):
 
 def test_a_bad_library_names_the_path_and_the_array(tmp_path):
     missing = tmp_path / "none.npz"
-    with pytest.raises(FileNotFoundError, match=f"no gait library at {missing}"):
+    with pytest.raises(FileNotFoundError, match=f"{missing}: file: gait library not found"):
         load_library(missing)
     with pytest.raises(FileNotFoundError, match="none.npz"):
         SocialNavEnv("empty", body={"library": str(missing)})
     np.savez(tmp_path / "nogaits.npz", poses=np.zeros((1, 60, 16, 3)))
-    with pytest.raises(ValueError, match="nogaits.npz: no array 'gaits'"):
+    with pytest.raises(ValueError, match="nogaits.npz: file: no 'gaits' array"):
         load_library(tmp_path / "nogaits.npz")
     write_library(tmp_path / "joints.npz", np.zeros((1, 60, 17, 3)))
-    with pytest.raises(ValueError, match=r"joints.npz: array 'gaits' must be \(N >= 1, T >= 2, 16, 3\).*\[1, 60, 17, 3\]"):
+    with pytest.raises(ValueError, match=r"joints.npz: gaits: expected shape \(N, T, 16, C\) with C = 2 or 3, got \(1, 60, 17, 3\)"):
         load_library(tmp_path / "joints.npz")
+    write_library(tmp_path / "flat.npz", np.zeros((1, 60, 16, 2)))       # a 2D gait file: no bodies from it
+    with pytest.raises(ValueError, match=r"flat.npz: gaits: must be \(N >= 1, T >= 2, 16, 3\).*\[1, 60, 16, 2\]"):
+        load_library(tmp_path / "flat.npz")
     write_library(tmp_path / "mask.npz", [hand_gait()], mask=np.ones((1, 120, 15), bool))
-    with pytest.raises(ValueError, match="mask.npz: array 'mask' must be bool of shape \\[1, 120, 16\\]"):
+    with pytest.raises(ValueError, match=r"mask.npz: mask: expected shape \(1, 120, 16\), got \(1, 120, 15\)"):
         load_library(tmp_path / "mask.npz")
     write_library(tmp_path / "still.npz", [hand_gait(), hand_gait(speed=0.0)])
     with pytest.raises(ValueError, match=r"still.npz: gaits\[1\]: the root does not travel"):
         load_library(tmp_path / "still.npz")
     (tmp_path / "text.npz").write_text("gaits")
-    with pytest.raises(ValueError, match="text.npz: not a .npz gait file"):
+    with pytest.raises(ValueError, match="text.npz: file: not a readable .npz file"):
         load_library(tmp_path / "text.npz")
     with pytest.raises(ValueError, match="body.library must be a path"):
         load_scenario("empty", body={"library": 3})

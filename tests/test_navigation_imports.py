@@ -13,7 +13,7 @@ from tests.test_contract import FORBIDDEN, clean_run, imported
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "ewarenet" / "navigation"
 POLICY = PACKAGE / "policy"
-NAV_FORBIDDEN = (*FORBIDDEN, "ewarenet.synthetic")
+NAV_FORBIDDEN = FORBIDDEN          # every room of the training side
 # what a navigation module may import: the standard library, numpy, gymnasium, PyYAML (the
 # scenario and planner files), ompl (RRT / PRM), matplotlib and imageio (the benchmark's pictures),
 # Hydra and OmegaConf (the benchmark's entry point only), the consumer contract and itself;
@@ -86,5 +86,5 @@ def test_no_navigation_module_names_a_forbidden_import():
     assert bad == {}
     assert disallowed([(1, "torch"), (2, "ewarenet.models.ecn"), (3, "numpy.linalg"), (4, "os")]) == \
         [(1, "torch"), (2, "ewarenet.models.ecn")]
-    assert disallowed([(1, "torch"), (2, "stable_baselines3.common"), (3, "ewarenet.embedding")], POLICY_ALLOWED) == \
-        [(3, "ewarenet.embedding")]
+    assert disallowed([(1, "torch"), (2, "stable_baselines3.common"), (3, "ewarenet.models.embedding")], POLICY_ALLOWED) == \
+        [(3, "ewarenet.models.embedding")]

@@ -89,7 +89,7 @@ def test_an_artifact_that_does_not_fit_the_world_fails_at_load(export_dir, tmp_p
 def test_the_benchmark_runs_intent_in_the_loop(export_dir, tmp_path):  # noqa: F811
     from tests.test_benchmarks import NUM, assert_measured, run_benchmark
 
-    from ewarenet.gait_library import write_gait_library
+    from ewarenet.export.gait_library import write_gait_library
 
     library = write_gait_library(tmp_path / "gaits.npz", fps=30.0, seed=0)
     out = run_benchmark("bench_nav.py", "--artifact", str(export_dir / "intent.pt"), "--library", str(library),

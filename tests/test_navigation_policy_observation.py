@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from ewarenet import contract
-from ewarenet.embedding import gait_to_image as torch_gait_to_image
+from ewarenet.models.embedding import gait_to_image as torch_gait_to_image
 from ewarenet.navigation import comfort as cs
 from ewarenet.navigation.lidar import Lidar
 from ewarenet.navigation.policy.observation import (ObservationConfig, comfort_scan, contour_ranges, gait_images,

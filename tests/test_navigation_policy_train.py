@@ -118,7 +118,7 @@ def test_learned_crowdmove_drives_the_benchmark(crowdmove_run, tmp_path):
 
 
 def test_learned_ewarenet_calls_the_intent_model(export_dir, tmp_path):  # noqa: F811
-    from ewarenet.gait_library import write_gait_library
+    from ewarenet.export.gait_library import write_gait_library
 
     library = write_gait_library(tmp_path / "gait_library.npz", fps=30.0, per_emotion=1, seconds=4.0)
     cfg = tiny_cfg("ewarenet", tmp_path, total_timesteps=64, artifact=str(export_dir / "intent.pt"),

@@ -14,10 +14,12 @@ pytest.importorskip("onnxruntime")
 pytest.importorskip("onnxscript")
 
 from ewarenet import contract  # noqa: E402
-from ewarenet.export import EmotionArtifact, export_emotion_net, export_intent  # noqa: E402
-from ewarenet.frame import COORDS  # noqa: E402
+from ewarenet.export.artifacts import EmotionArtifact  # noqa: E402
+from ewarenet.export.emotion import export_emotion_net
+from ewarenet.export.intent import export_intent
+from ewarenet.models.frame import COORDS  # noqa: E402
 from ewarenet.models.ecn import ECNConfig, EmotionNet  # noqa: E402
-from ewarenet.tasks.forecast import ForecastTask  # noqa: E402
+from ewarenet.training.tasks.forecast import ForecastTask  # noqa: E402
 from tests.test_contract import clean_run  # noqa: E402
 
 pytestmark = pytest.mark.slow      # exporting takes 5-20 s an artifact on 2 cores
@@ -186,12 +188,12 @@ def test_a_torchscript_emotion_network_gives_forecaster_onnx_but_no_intent_onnx(
     """A loaded ecn.pt cannot be traced into intent.onnx: that is logged, not an error."""
     import logging
 
-    from ewarenet.export import load_artifact
+    from ewarenet.export.torchscript import load_artifact
 
     ecn_pt = export_emotion_net(_net(), tmp_path / "ecn", fps=30.0, onnx=False)
     task = ForecastTask({"name": "zero_velocity"}, obs_frames=T_OBS, pred_frames=T_PRED)
     stats = {"position_mean": task.norm_mean.tolist(), "position_std": task.norm_std.tolist()}
-    with caplog.at_level(logging.INFO, logger="ewarenet.export_onnx"):
+    with caplog.at_level(logging.INFO, logger="ewarenet.export.onnx"):
         paths = export_intent(task.net, task.norm_mean, task.norm_std, 
                           obs_frames=task.hparams.obs_frames, pred_frames=task.hparams.pred_frames, out_dir=tmp_path / "out", coords="last_frame", fps=30.0, stats=stats,
                               emotion_net=load_artifact(ecn_pt)[0])

@@ -7,10 +7,12 @@ import lightning
 import numpy as np
 import torch
 
-import ewarenet.export_onnx as export_onnx
-from ewarenet.export import export_emotion_net, export_intent, load_artifact
-from ewarenet.tasks.emotion import EmotionTask
-from ewarenet.tasks.forecast import ForecastTask
+import ewarenet.export.onnx as export_onnx
+from ewarenet.export.emotion import export_emotion_net
+from ewarenet.export.intent import export_intent
+from ewarenet.export.torchscript import load_artifact
+from ewarenet.training.tasks.emotion import EmotionTask
+from ewarenet.training.tasks.forecast import ForecastTask
 
 NET = {"image_size": [32, 32], "channels": [4, 8, 4], "padding": 1, "head": "pooled", "gait_length": 8}
 
@@ -19,7 +21,7 @@ def test_without_the_extra_only_the_pt_is_written_and_that_is_logged(tmp_path, m
     monkeypatch.setattr(export_onnx, "available", lambda: False)
     task = ForecastTask({"name": "zero_velocity"}, obs_frames=8, pred_frames=4)
     stats = {"position_mean": task.norm_mean.tolist(), "position_std": task.norm_std.tolist()}
-    with caplog.at_level(logging.INFO, logger="ewarenet.export_onnx"):
+    with caplog.at_level(logging.INFO, logger="ewarenet.export.onnx"):
         paths = export_intent(task.net, task.norm_mean, task.norm_std, tmp_path, obs_frames=8, pred_frames=4,
                               coords="last_frame", fps=30.0, stats=stats, emotion_net=None)
         torch.manual_seed(0)

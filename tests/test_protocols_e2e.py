@@ -16,7 +16,7 @@ def _row(acc, seed=0, fold=None, split="test", selected=False, config_hash="h1")
 
 
 def test_table_aggregates_folds_and_marks_rows_selected_on_the_reported_split():
-    from evaluate import aggregate, to_markdown
+    from ewarenet.training.evaluation.tables import aggregate, to_markdown
 
     accs = [0.5, 0.6, 0.7, 0.55, 0.65]
     table = aggregate([_row(a, fold=f) for f, a in enumerate(accs)]
@@ -63,7 +63,7 @@ def test_kfold_runs_give_one_row_over_folds_and_paper_rows_are_marked(train_cfg,
 
 
 def test_the_fold_is_not_hashed_but_the_protocol_is(train_cfg):
-    from ewarenet.runs import config_hash
+    from ewarenet.training.runs import config_hash
 
     def h(*extra):
         return config_hash(train_cfg(["model=ecn_cpu", "data=ewalk", "data.split=kfold", *extra]))

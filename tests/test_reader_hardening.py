@@ -15,12 +15,12 @@ import h5py
 import numpy as np
 import pytest
 
-from ewarenet.formats import ewalk_h5, folder
-from ewarenet.formats.ewalk_h5 import read_ewalk_dir, read_ewalk_h5
-from ewarenet.formats.npz import read_npz, read_npz_dir
-from ewarenet.formats.ntu import list_ntu_files, parse_skeleton, read_ntu_dir
-from ewarenet.formats.posetrack import read_posetrack_dir, read_posetrack_file
-from ewarenet.records import DataError, check_gait
+from ewarenet.data.formats import ewalk_h5, folder
+from ewarenet.data.formats.ewalk_h5 import read_ewalk_dir, read_ewalk_h5
+from ewarenet.data.formats.npz import read_npz, read_npz_dir
+from ewarenet.data.formats.ntu import list_ntu_files, parse_skeleton, read_ntu_dir
+from ewarenet.data.formats.posetrack import read_posetrack_dir, read_posetrack_file
+from ewarenet.data.records import DataError, check_gait
 from tests.test_formats_ewalk import gait48, good_pair, write_features
 from tests.test_formats_ntu import pair_walk, skeleton_text, write_skeleton
 from tests.test_formats_posetrack import make_tree, multi_track_video, write_posetrack

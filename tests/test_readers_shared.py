@@ -13,12 +13,12 @@ import h5py
 import numpy as np
 import pytest
 
-from ewarenet.formats import ewalk_h5, npz
-from ewarenet.formats.ewalk_h5 import read_ewalk_dir, read_ewalk_h5
-from ewarenet.formats.npz import read_npz, read_npz_dir
-from ewarenet.formats.ntu import read_ntu_dir, read_ntu_file
-from ewarenet.formats.posetrack import read_posetrack_dir, read_posetrack_file
-from ewarenet.records import DataError, ReadResult
+from ewarenet.data.formats import ewalk_h5, npz
+from ewarenet.data.formats.ewalk_h5 import read_ewalk_dir, read_ewalk_h5
+from ewarenet.data.formats.npz import read_npz, read_npz_dir
+from ewarenet.data.formats.ntu import read_ntu_dir, read_ntu_file
+from ewarenet.data.formats.posetrack import read_posetrack_dir, read_posetrack_file
+from ewarenet.data.records import DataError, ReadResult
 from tests.test_formats_ewalk import GOOD as EWALK_GOOD, good_pair, write_labels
 from tests.test_formats_ntu import _records_equal, pair_walk, write_skeleton
 from tests.test_formats_posetrack import multi_track_video, write_posetrack
@@ -206,12 +206,12 @@ def test_no_reader_imports_torch_or_the_training_package(tmp_path):
     for name, write in WRITE.items():
         write(tmp_path / name)
     code = (
-        "import sys; from pathlib import Path; import ewarenet.formats as f; import ewarenet.formats.ntu_skeleton\n"
+        "import sys; from pathlib import Path; import ewarenet.data.formats as f; import ewarenet.data.formats.ntu_skeleton\n"
         "d = Path(sys.argv[1])\n"
         "n = [len(r(d / k, **o).records) for k, r, o in (('ewalk', f.read_ewalk_dir, {}), ('npz', f.read_npz_dir, {}),"
         " ('posetrack', f.read_posetrack_dir, {'workers': 1}), ('ntu', f.read_ntu_dir, {'workers': 1}))]\n"
         "bad = sorted({m.split('.')[0] for m in sys.modules} & {'torch', 'lightning', 'pytorch_lightning', 'hydra'})\n"
-        "bad += sorted(m for m in sys.modules if m.startswith(('ewarenet.models', 'ewarenet.tasks', 'ewarenet.datamodules')))\n"
+        "bad += sorted(m for m in sys.modules if m.startswith(('ewarenet.models', 'ewarenet.training.tasks', 'ewarenet.training.datamodules')))\n"
         "print(n, bad); sys.exit(bool(bad) or not all(n))")
     res = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True, text=True, timeout=120,
                          cwd=Path(__file__).resolve().parents[1])

@@ -4,8 +4,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ewarenet.formats.folder import cached, read_files
-from ewarenet.records import DataError, GaitRecord, ReadResult, check_gait
+from ewarenet.data.formats.folder import cached, read_files
+from ewarenet.data.records import DataError, GaitRecord, ReadResult, check_gait
 
 
 def test_data_error_pickles_intact():

@@ -12,11 +12,11 @@ from torch import nn
 from ewarenet.models import registry
 from ewarenet.models.masks import last_observed
 from ewarenet.models.registry import build_forecaster, forecasting_models, register_forecaster
-from ewarenet.tasks.forecast import ForecastTask
+from ewarenet.training.tasks.forecast import ForecastTask
 from tests.conftest import ROOT, compose_train
 
 MODEL_YAMLS = sorted(p.stem for p in (ROOT / "conf" / "model").glob("*.yaml"))
-FORECAST_TASK = "ewarenet.tasks.forecast.ForecastTask"
+FORECAST_TASK = "ewarenet.training.tasks.forecast.ForecastTask"
 
 
 def _model_node(name: str):
@@ -114,7 +114,7 @@ def test_the_task_gives_every_forecaster_the_teacher_in_training_and_none_in_eva
     task.train()
     task.training_step(batch, 0)
     training, teacher = task.net.calls[-1]
-    obs, future, _ = task.in_frame(batch)          # the task's coordinate frame (ewarenet.frame)
+    obs, future, _ = task.in_frame(batch)          # the task's coordinate frame (ewarenet.models.frame)
     obs_n, fut_n = task.normalise(obs), task.normalise(future)
     anchor = last_observed(obs_n, batch["obs_mask"])[:, None].expand_as(fut_n)
     assert training and teacher is not None

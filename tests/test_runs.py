@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from ewarenet.runs import CHECKPOINT_KEY, RUN_FILE, claim_run_dir
+from ewarenet.training.runs import CHECKPOINT_KEY, RUN_FILE, claim_run_dir
 from tests.conftest import ROOT, compose_train
 
 SMOKE = ["experiment=smoke", "trainer.max_epochs=1", "test=false", "export=false"]
@@ -141,7 +141,7 @@ def test_2d_forecasting_data_with_a_3d_emotion_stage_fails_before_training(tmp_p
 
 
 def test_2d_forecasting_data_with_a_3d_ecn_path_fails_before_training(tmp_path):
-    from ewarenet.export import export_emotion_net
+    from ewarenet.export.emotion import export_emotion_net
     from ewarenet.models.ecn import ECNConfig, EmotionNet
     from tests.test_dataset_configs_e2e import posetrack_corpus
     from train import train

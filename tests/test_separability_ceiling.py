@@ -6,7 +6,7 @@ import hydra
 import numpy as np
 import pytest
 
-from ewarenet.synthetic import STYLE_NAMES
+from ewarenet.data.synthetic import STYLE_NAMES
 from tests.conftest import ROOT
 from tests.test_synthetic import _lda_accuracy
 

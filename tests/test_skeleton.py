@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from ewarenet import skeleton as sk
+from ewarenet.data import skeleton as sk
 from tests import skeleton_reference as ref
 
 

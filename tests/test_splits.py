@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from ewarenet.datamodules.splits import kfold_split, resolve_fractions, split_groups, stratified_group_folds
+from ewarenet.training.datamodules.splits import kfold_split, resolve_fractions, split_groups, stratified_group_folds
 
 
 def test_groups_never_straddle_splits_and_all_items_are_assigned():
@@ -113,7 +113,7 @@ def test_kfold_fills_every_fold_and_rejects_bad_arguments():
 def test_kfold_on_the_real_ewalk_labels_by_actor(shared_data):
     import h5py
 
-    from ewarenet.formats.actors import actor_from_key
+    from ewarenet.data.formats.actors import actor_from_key
 
     with h5py.File(shared_data / "ewalk" / "labels.h5", "r") as f:
         keys = sorted(f.keys())

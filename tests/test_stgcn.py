@@ -5,7 +5,7 @@ import torch
 
 from ewarenet.models.emotion_registry import build_emotion_model, emotion_config
 from ewarenet.models.stgcn import STGCN, STGCNConfig, adjacency, bone_links, hop_distances
-from ewarenet.skeleton import BONES, JOINT_INDEX, NUM_JOINTS, PARENTS
+from ewarenet.data.skeleton import BONES, JOINT_INDEX, NUM_JOINTS, PARENTS
 
 TINY = {"name": "stgcn", "channels": [8, 8], "strides": [1, 2], "gait_length": 30}
 

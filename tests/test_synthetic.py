@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from ewarenet import skeleton as sk
-from ewarenet.records import GaitRecord, ReadResult
-from ewarenet.synthetic import (STYLE_NAMES, STYLE_TABLE, SyntheticGaits, generate_gaits,
+from ewarenet.data import skeleton as sk
+from ewarenet.data.records import GaitRecord, ReadResult
+from ewarenet.data.synthetic import (STYLE_NAMES, STYLE_TABLE, SyntheticGaits, generate_gaits,
                                 synthetic_emotion_records)
 
 HAPPY, SAD, ANGRY, NEUTRAL = (sk.EMOTIONS.index(e) for e in ("happy", "sad", "angry", "neutral"))

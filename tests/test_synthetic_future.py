@@ -5,8 +5,8 @@ import pytest
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-from ewarenet import skeleton as sk
-from ewarenet.synthetic import FUTURE_RAMP, RECUR_GAP, RECUR_HOLD, generate_gaits, synthetic_emotion_records
+from ewarenet.data import skeleton as sk
+from ewarenet.data.synthetic import FUTURE_RAMP, RECUR_GAP, RECUR_HOLD, generate_gaits, synthetic_emotion_records
 
 HAPPY, SAD, ANGRY, NEUTRAL = (sk.EMOTIONS.index(e) for e in ("happy", "sad", "angry", "neutral"))
 FPS, FRAMES = 30.0, 240  # 8 s walks: at least 1 s after every change has eased in

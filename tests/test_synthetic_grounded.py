@@ -1,7 +1,7 @@
 """The grounded style table and the capture randomisation of the synthetic walkers (issue 9).
 
-Figures held here are those the module docstring cites (``ewarenet/synthetic.py``, "Grounded
-style"); the capture knobs are ``ewarenet/capture.py``'s.
+Figures held here are those the module docstring cites (``ewarenet/data/synthetic.py``, "Grounded
+style"); the capture knobs are ``ewarenet/data/capture.py``'s.
 """
 import hashlib
 
@@ -9,9 +9,9 @@ import hydra
 import numpy as np
 import pytest
 
-from ewarenet import capture
-from ewarenet import skeleton as sk
-from ewarenet.synthetic import (GROUNDED_TABLE, STYLE_NAMES, STYLE_TABLE, generate_gaits,
+from ewarenet.data import capture
+from ewarenet.data import skeleton as sk
+from ewarenet.data.synthetic import (GROUNDED_TABLE, STYLE_NAMES, STYLE_TABLE, generate_gaits,
                                 synthetic_emotion_records)
 
 HAPPY, SAD, ANGRY, NEUTRAL = (sk.EMOTIONS.index(e) for e in ("happy", "sad", "angry", "neutral"))
@@ -223,7 +223,7 @@ def test_separability_ceiling_takes_the_varied_data():
 def test_varied_walkers_cover_the_real_ewalk_gaits(shared_data):
     """Each simple statistic of the EWalk sample gaits lies inside the varied walkers' range (STEP's
     CVAE gaits are left out: their legs and shoulders are collapsed, see ../shared/data/README.md)."""
-    from ewarenet.formats.ewalk_h5 import read_ewalk_dir
+    from ewarenet.data.formats.ewalk_h5 import read_ewalk_dir
 
     real = read_ewalk_dir(shared_data / "ewalk", label_map=["happy", "angry", "sad", "neutral"]).records
     ours = synthetic_emotion_records(300, 0, min_frames=18, style="grounded", capture="varied").records

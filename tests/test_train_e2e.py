@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from ewarenet.models.ecn import split_probabilities
-from ewarenet.tasks.emotion import EmotionTask
+from ewarenet.training.tasks.emotion import EmotionTask
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.slow

@@ -9,8 +9,8 @@ import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
-from ewarenet.emotion_eval import confusion_from_text
-from ewarenet.skeleton import EMOTIONS
+from ewarenet.training.evaluation.emotion import confusion_from_text
+from ewarenet.data.skeleton import EMOTIONS
 from tests.conftest import compose_train
 
 SMOKE = ["experiment=smoke", "trainer.max_epochs=1", "export=false", "logger=none"]

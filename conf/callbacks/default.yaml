@@ -12,7 +12,7 @@ lr_monitor:
   _target_: lightning.pytorch.callbacks.LearningRateMonitor
   logging_interval: epoch
 start_epoch:            # the epoch training (re)started at: metrics.json's started_at_epoch
-  _target_: ewarenet.callbacks.StartEpoch
+  _target_: ewarenet.training.callbacks.StartEpoch
 stamp_run:              # every checkpoint carries the run's identity, which evaluate.py checks
-  _target_: ewarenet.callbacks.StampRun
+  _target_: ewarenet.training.callbacks.StampRun
   identity: ???         # run_id, config_hash, seed

@@ -6,7 +6,7 @@ defaults:
   - _self_
 name: ewalk
 source:
-  _target_: ewarenet.formats.ewalk_h5.read_ewalk_dir
+  _target_: ewarenet.data.formats.ewalk_h5.read_ewalk_dir
   _partial_: true
   root: ${paths.data_dir}/ewalk
   files: null           # null = every features*.h5 with its labels*.h5 in the folder

@@ -1,11 +1,11 @@
-# Your own gaits in the generic .npz format (ewarenet/formats/npz.py): data/npz/ holds one file
+# Your own gaits in the generic .npz format (ewarenet/data/formats/npz.py): data/npz/ holds one file
 # or a folder of them (or paths.data_dir=... / data.source.root=...).
 defaults:
   - base/forecast@_here_
   - _self_
 name: npz
 source:
-  _target_: ewarenet.formats.npz.read_npz_dir
+  _target_: ewarenet.data.formats.npz.read_npz_dir
   _partial_: true
   root: ${paths.data_dir}/npz
   fps: 30.0             # used for files without an fps array

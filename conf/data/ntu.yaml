@@ -8,7 +8,7 @@ defaults:
   - _self_
 name: ntu
 source:
-  _target_: ewarenet.formats.ntu.read_ntu_dir
+  _target_: ewarenet.data.formats.ntu.read_ntu_dir
   _partial_: true
   root: ${paths.data_dir}/ntu
   actions: [59, 60]     # walking towards / apart from each other; null = every action

@@ -8,7 +8,7 @@ defaults:
   - _self_
 name: posetrack
 source:
-  _target_: ewarenet.formats.posetrack.read_posetrack_dir
+  _target_: ewarenet.data.formats.posetrack.read_posetrack_dir
   _partial_: true
   root: ${paths.data_dir}/posetrack
   split: null           # train | val | test: only files under a folder of that name; null = all

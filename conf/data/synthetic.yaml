@@ -4,7 +4,7 @@ defaults:
   - _self_
 name: synthetic
 source:
-  _target_: ewarenet.synthetic.synthetic_emotion_records
+  _target_: ewarenet.data.synthetic.synthetic_emotion_records
   _partial_: true
   n: 2000
   seed: 0               # the dataset is fixed; the run seed varies split and training

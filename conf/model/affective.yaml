@@ -1,4 +1,4 @@
-# The gait-affect literature's posture and movement features (STEP, Randhavane et al. 2019; ewarenet/affect.py)
+# The gait-affect literature's posture and movement features (STEP, Randhavane et al. 2019; ewarenet/models/affect.py)
 # into a small MLP (net.hidden: [] = logistic regression), trained by gradient descent.
 defaults:
   - base/emotion@_here_

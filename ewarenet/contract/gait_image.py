@@ -19,12 +19,16 @@ import numpy as np
 
 
 def fit_length(gaits: np.ndarray, length: int) -> np.ndarray:
-    """``(N, T, J, C)`` gaits looped to ``length`` frames when shorter, centre-cropped when longer."""
-    t = gaits.shape[1]
+    """Gaits ``(..., T, J, C)`` (one gait or a batch) looped to ``length`` frames when shorter,
+    centre-cropped when longer. The one numpy implementation (``ewarenet.models.embedding.fit_length``
+    is its TorchScript twin, held equal by a test)."""
+    t = gaits.shape[-3]
     if t < length:
-        return np.tile(gaits, (1, -(-length // t), 1, 1))[:, :length]
+        reps = [1] * gaits.ndim
+        reps[-3] = -(-length // t)
+        return np.tile(gaits, reps)[..., :length, :, :]
     start = (t - length) // 2
-    return gaits[:, start:start + length]
+    return gaits[..., start:start + length, :, :]
 
 
 def resize_matrix(n_in: int, n_out: int) -> np.ndarray:

@@ -14,7 +14,7 @@ by name), cast to the manifest's ``dtype`` and checked against its ``shape`` (``
 are free sizes, the same wherever they appear). Bad input raises ValueError naming the file and
 the input; the artifact's own checks (NaN in observed joints, ...) come back as ValueError too.
 
-ONNX (written by ``ewarenet.export_onnx``): the manifest is the model's metadata property
+ONNX (written by ``ewarenet.export.onnx``): the manifest is the model's metadata property
 ``manifest.json`` (``onnx.helper.set_model_props``), the graph's input names are the manifest's
 input names, and its outputs come in the manifest's order. A graph cannot raise, so the ``.pt``'s
 own checks are done here in numpy from the manifest, with the ``.pt``'s messages (``check_inputs``,

@@ -1,6 +1,6 @@
 """Resampling gaits in time to an artifact's frame rate (its manifest's ``fps``), numpy only.
 
-The same arithmetic as the training windows (``ewarenet.datamodules.forecast.resample``; a parity
+The same arithmetic as the training windows (``ewarenet.training.datamodules.forecast.resample``; a parity
 test holds the two equal), so a consumer feeds an artifact what training saw.
 """
 from __future__ import annotations

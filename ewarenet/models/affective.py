@@ -1,6 +1,6 @@
 """``affective``: the gait-affect literature's posture and movement features into a small MLP.
 
-gaits -> ``ewarenet.affect.gait_features`` (STEP's and Randhavane et al.'s features, scale-free,
+gaits -> ``ewarenet.models.affect.gait_features`` (STEP's and Randhavane et al.'s features, scale-free,
 plus the facing direction for the view group) -> standardisation -> MLP (``hidden``: widths of its
 hidden layers; ``[]`` is multinomial logistic regression) -> 16 logits, 4 x emotion + view group.
 Trained by gradient descent through EmotionTask like the ECN.
@@ -20,10 +20,10 @@ from typing import List
 import torch
 from torch import nn
 
-from ewarenet.affect import NUM_FEATURES, gait_features
-from ewarenet.embedding import NUM_VIEW_GROUPS
+from ewarenet.models.affect import NUM_FEATURES, gait_features
+from ewarenet.models.embedding import NUM_VIEW_GROUPS
 from ewarenet.models.emotion_registry import EmotionInput, EmotionModel, register_emotion_model
-from ewarenet.skeleton import NUM_EMOTIONS
+from ewarenet.data.skeleton import NUM_EMOTIONS
 
 
 @dataclass

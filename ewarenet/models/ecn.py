@@ -26,9 +26,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from ewarenet.embedding import NUM_VIEW_GROUPS, gait_to_image
+from ewarenet.models.embedding import NUM_VIEW_GROUPS, gait_to_image
 from ewarenet.models.emotion_registry import EmotionInput, EmotionModel, register_emotion_model
-from ewarenet.skeleton import NUM_EMOTIONS
+from ewarenet.data.skeleton import NUM_EMOTIONS
 
 
 @dataclass

@@ -14,7 +14,7 @@ The interface every emotion model keeps, so that training, ``ecn.pt`` and everyt
     forward(gaits (N, T, 16, C) float32) -> logits (N, 16), class = 4 * emotion + view group
 
 with ``T`` any number of frames >= 1 (each model brings gaits to ``gait_length`` itself, e.g. with
-``ewarenet.embedding.fit_length``) and the gaits moved so that the first frame's root is at the
+``ewarenet.models.embedding.fit_length``) and the gaits moved so that the first frame's root is at the
 origin (``ecn.pt`` does that before calling the model). It subclasses ``EmotionModel``, which gives
 it the attributes the manifest records: ``gait_length`` (int), ``center_root`` (bool),
 ``in_channels`` (int) and ``image_size`` (List[int]; empty for models that embed no gait image);

@@ -3,7 +3,7 @@ forecasting). No gradient training: ``fit`` sets it from the training split once
 
 Emotion: a nearest class-centroid rule on a handful of scalar gait measures (``features``,
 default: cadence, stride length, hand and foot speed, head inclination, trunk flexion, arm swing;
-``ewarenet.affect``), each standardised by the training split's mean and standard deviation.
+``ewarenet.models.affect``), each standardised by the training split's mean and standard deviation.
 ``fit`` stores those and one centroid per emotion (the mean standardised measures of its training
 gaits). A gait's emotion probabilities are ``softmax(-|z - centroid|^2 / 2)`` (equal-variance
 Gaussians, equal priors: no class is favoured for being frequent), mixed with ``smoothing`` of
@@ -27,10 +27,10 @@ from typing import List
 import torch
 from torch import nn
 
-from ewarenet.affect import HEADING, feature_index, gait_features
-from ewarenet.embedding import DEGREES_PER_GROUP, NUM_VIEW_GROUPS
+from ewarenet.models.affect import HEADING, feature_index, gait_features
+from ewarenet.models.embedding import DEGREES_PER_GROUP, NUM_VIEW_GROUPS
 from ewarenet.models.emotion_registry import EmotionInput, EmotionModel, register_emotion_model
-from ewarenet.skeleton import EMOTIONS, NUM_EMOTIONS
+from ewarenet.data.skeleton import EMOTIONS, NUM_EMOTIONS
 
 log = logging.getLogger(__name__)
 

@@ -32,11 +32,12 @@ import dataclasses
 import importlib
 import inspect
 import pkgutil
+from pathlib import Path
 from typing import Callable, Dict, List, Mapping, NamedTuple, Optional, Tuple
 
 from torch import nn
 
-from ewarenet.skeleton import NUM_JOINTS
+from ewarenet.data.skeleton import NUM_JOINTS
 
 Builder = Callable[..., nn.Module]
 
@@ -120,10 +121,9 @@ def discover_models() -> None:
     global _discovered
     if _discovered:
         return
-    import ewarenet.models as package
-
-    for info in pkgutil.iter_modules(package.__path__):
-        importlib.import_module(f"{package.__name__}.{info.name}")
+    # every module beside this one, found on disk: importing the package itself from here would be a circle
+    for info in pkgutil.iter_modules([str(Path(__file__).parent)]):
+        importlib.import_module(f"{__package__}.{info.name}")
     _discovered = True
 
 

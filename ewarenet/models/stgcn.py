@@ -1,6 +1,6 @@
 """A spatial-temporal graph convolution classifier (ST-GCN, Yan et al. 2018; STEP's classifier family).
 
-The graph is the canonical 16-joint skeleton (``ewarenet.skeleton.PARENTS``): one node per joint,
+The graph is the canonical 16-joint skeleton (``ewarenet.data.skeleton.PARENTS``): one node per joint,
 an edge per bone plus a self-loop. Its normalised adjacency ``D^-1 (A + I)`` (each joint averages
 itself and its neighbours) is split into ``K`` partitions by ``partition``:
 
@@ -37,9 +37,9 @@ import numpy as np
 import torch
 from torch import nn
 
-from ewarenet.embedding import NUM_VIEW_GROUPS, fit_length
+from ewarenet.models.embedding import NUM_VIEW_GROUPS, fit_length
 from ewarenet.models.emotion_registry import EmotionInput, EmotionModel, register_emotion_model
-from ewarenet.skeleton import BONES, JOINT_INDEX, NUM_EMOTIONS, NUM_JOINTS, PARENTS
+from ewarenet.data.skeleton import BONES, JOINT_INDEX, NUM_EMOTIONS, NUM_JOINTS, PARENTS
 
 PARTITIONS = ("spatial", "distance", "uniform")
 SCALES = ("bone", "none")

@@ -2,8 +2,9 @@
 
 Library. Any gait file in the project's ``.npz`` format (``gaits`` (N, T, 16, 3) metres, y up, in
 the canonical joint order; optional ``mask`` (N, T, 16), ``length`` (N,), ``emotion`` (N,),
-``fps`` ()). Read here with ``np.load`` (the navigation room may not import ``ewarenet.formats``);
-a missing file or a missing / wrong-shaped array fails naming the file and the array. The training
+``fps`` ()), read by the consumer contract's ``read_gait_arrays`` (the one reader of the format,
+also behind the training readers); a missing file or a missing / wrong-shaped array fails naming
+the file and the array. The training
 package's export writes one of synthetic emotional walkers as ``export/gait_library.npz``
 (``scripts/gait_library.py`` for older runs).
 
@@ -31,13 +32,13 @@ emotion changes (the world's reaction) switches to a cycle of the new emotion at
 """
 from __future__ import annotations
 
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ewarenet.contract import CANONICAL_JOINTS
+from ewarenet.contract.gait_file import DataError, read_gait_arrays
 from ewarenet.navigation.intent import gait_to_plane
 
 PHASES = 64                       # samples per extracted cycle
@@ -48,42 +49,24 @@ J = {name: i for i, name in enumerate(CANONICAL_JOINTS)}
 
 # --- reading ---------------------------------------------------------------------------------------
 def read_gait_file(path: str | Path, fps: float = 30.0) -> dict:
-    """The arrays of a ``.npz`` gait file, checked: ``gaits`` (N, T, 16, 3) float32, ``length`` (N,),
-    ``emotion`` (N,) (-1 where unknown), ``mask`` (N, T, 16) and ``fps`` (the file's, else ``fps``)."""
+    """The arrays of a ``.npz`` gait file (read and checked as a whole by the contract's
+    ``read_gait_arrays``), with what the bodies need on top: ``gaits`` (N >= 1, T >= 2, 16, 3)
+    float32, ``length`` (N,) in [2, T], ``emotion`` (N,) in -1..3, ``mask`` (N, T, 16) and ``fps``
+    (the file's, else ``fps``)."""
     path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"no gait library at {path}")
-    if not zipfile.is_zipfile(path):
-        raise ValueError(f"{path}: not a .npz gait file (not a zip archive)")
-    with np.load(path, allow_pickle=False) as z:
-        arrays = {k: z[k] for k in ("gaits", "mask", "length", "emotion", "fps") if k in z.files}
-    if "gaits" not in arrays:
-        raise ValueError(f"{path}: no array 'gaits' (the gait file format: gaits (N, T, 16, 3), metres, y up)")
+    arrays = read_gait_arrays(path, "gait library")
     g = arrays["gaits"]
-    if g.ndim != 4 or g.shape[2:] != (len(CANONICAL_JOINTS), 3) or g.shape[0] < 1 or g.shape[1] < 2:
-        raise ValueError(f"{path}: array 'gaits' must be (N >= 1, T >= 2, 16, 3) (metres, y up), got {list(g.shape)}")
+    if g.shape[3] != 3 or g.shape[0] < 1 or g.shape[1] < 2:
+        raise DataError(path, "gaits", f"must be (N >= 1, T >= 2, 16, 3) (metres, y up), got {list(g.shape)}")
     n, t = g.shape[:2]
-    out = {"gaits": g.astype(np.float32), "fps": float(fps)}
-    checks = {"mask": ((n, t, 16), "bool"), "length": ((n,), "integer"), "emotion": ((n,), "integer")}
-    for name, (shape, kind) in checks.items():
-        if name in arrays:
-            a = arrays[name]
-            ok = a.dtype == bool if kind == "bool" else np.issubdtype(a.dtype, np.integer)
-            if a.shape != shape or not ok:
-                raise ValueError(f"{path}: array {name!r} must be {kind} of shape {list(shape)}, got "
-                                 f"{a.dtype} {list(a.shape)}")
-    out["mask"] = arrays.get("mask", np.ones((n, t, 16), bool))
-    out["length"] = arrays.get("length", np.full(n, t)).astype(int)
-    out["emotion"] = arrays.get("emotion", np.full(n, -1)).astype(int)
+    out = {"gaits": g.astype(np.float32), "fps": float(fps) if arrays["fps"] is None else arrays["fps"]}
+    out["mask"] = arrays["mask"] if arrays["mask"] is not None else np.ones((n, t, 16), bool)
+    out["length"] = (arrays["length"] if arrays["length"] is not None else np.full(n, t)).astype(int)
+    out["emotion"] = (arrays["emotion"] if arrays["emotion"] is not None else np.full(n, -1)).astype(int)
     if ((out["length"] < 2) | (out["length"] > t)).any():
-        raise ValueError(f"{path}: array 'length' must be in [2, T = {t}], got {out['length'].tolist()[:8]}")
+        raise DataError(path, "length", f"must be in [2, T = {t}], got {out['length'].tolist()[:8]}")
     if ((out["emotion"] < -1) | (out["emotion"] > 3)).any():
-        raise ValueError(f"{path}: array 'emotion' must be -1 (unknown) or 0..3 (happy, sad, angry, neutral)")
-    if "fps" in arrays:
-        f = arrays["fps"]
-        if f.shape != () or not np.issubdtype(f.dtype, np.number) or not float(f) > 0:
-            raise ValueError(f"{path}: array 'fps' must be a positive scalar, got {f!r:.60}")
-        out["fps"] = float(f)
+        raise DataError(path, "emotion", "must be -1 (unknown) or 0..3 (happy, sad, angry, neutral)")
     return out
 
 

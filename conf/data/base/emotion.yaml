@@ -1,6 +1,6 @@
 # What every emotion data config shares (not a data option: conf/data/*.yaml are). A config pulls
 # it in with `defaults: [base/emotion@_here_, _self_]`, sets name and source and overrides the rest.
-_target_: ewarenet.datamodules.emotion.EmotionDataModule
+_target_: ewarenet.training.datamodules.emotion.EmotionDataModule
 name: ???
 source: ???             # the reader: a _partial_ call returning labelled gait records
 gait_length: 75

@@ -1,7 +1,7 @@
 # What every forecasting data config shares (not a data option: conf/data/*.yaml are). A config
 # pulls it in with `defaults: [base/forecast@_here_, _self_]`, sets name and source and overrides
 # the rest. Windows of obs_frames observed + pred_frames future frames every stride frames.
-_target_: ewarenet.datamodules.forecast.ForecastDataModule
+_target_: ewarenet.training.datamodules.forecast.ForecastDataModule
 name: ???
 source: ???             # the reader: a _partial_ call returning gait records
 fps: 30.0

@@ -1,7 +1,7 @@
 # What every emotion model shares (not a model to select: ecn_cpu, ecn_paper, stgcn, affective,
 # gait_heuristic start from it). net.name is the registered model (ewarenet/models/emotion_registry.py),
 # net's other keys its own; ??? marks what each must set.
-_target_: ewarenet.tasks.emotion.EmotionTask
+_target_: ewarenet.training.tasks.emotion.EmotionTask
 _convert_: all
 net:
   name: ???

@@ -5,7 +5,7 @@
 #   net:
 #     name: <the name its file registers>     # ewarenet/models/<name>.py, see ewarenet/models/registry.py
 #     ...                                       # the model's own arguments
-_target_: ewarenet.tasks.forecast.ForecastTask
+_target_: ewarenet.training.tasks.forecast.ForecastTask
 _convert_: all
 net:
   name: ???

@@ -14,11 +14,11 @@ import torch.nn.functional as F
 from torchmetrics import MetricCollection
 from torchmetrics.classification import MulticlassAccuracy, MulticlassConfusionMatrix, MulticlassRecall
 
-from ewarenet.embedding import NUM_VIEW_GROUPS
+from ewarenet.models.embedding import NUM_VIEW_GROUPS
 from ewarenet.models.ecn import split_probabilities
 from ewarenet.models.emotion_registry import build_emotion_model, emotion_config
-from ewarenet.skeleton import EMOTIONS, NUM_EMOTIONS
-from ewarenet.tasks.optim import build_optimizer, sync_cosine_horizon
+from ewarenet.data.skeleton import EMOTIONS, NUM_EMOTIONS
+from ewarenet.training.tasks.optim import build_optimizer, sync_cosine_horizon
 
 
 def _metrics() -> MetricCollection:
@@ -107,7 +107,7 @@ class EmotionTask(L.LightningModule):
         exp = getattr(self.logger, "experiment", None)
         if exp is None or not hasattr(exp, "add_figure"):
             return
-        from ewarenet.plots import confusion_figure
+        from ewarenet.training.plots import confusion_figure
 
         exp.add_figure(f"{split}/confusion_matrix", confusion_figure(cm.numpy(), EMOTIONS), self.current_epoch)
 
@@ -136,7 +136,7 @@ class EmotionTask(L.LightningModule):
         return build_optimizer(self.parameters(), self.hparams.optim, self.hparams.scheduler)
 
     def export(self, out_dir, datamodule, extra: dict | None = None, onnx: bool = True) -> dict:
-        """``ecn.pt`` of this network, checked against it (see ewarenet.export.export_emotion)."""
-        from ewarenet.export import export_emotion
+        """``ecn.pt`` of this network, checked against it (see ewarenet.export.emotion.export_emotion)."""
+        from ewarenet.export.emotion import export_emotion
 
         return export_emotion(self.net, out_dir, fps=datamodule.fps, extra=extra, onnx=onnx)

@@ -51,7 +51,7 @@ from typing import List
 import torch
 
 # TorchScript cannot read module globals, so the functions below name joints by their canonical
-# index (ewarenet.skeleton.JOINTS): 0 root, 1 spine, 2 neck, 3 head, 4 / 7 left / right shoulder,
+# index (ewarenet.data.skeleton.JOINTS): 0 root, 1 spine, 2 neck, 3 head, 4 / 7 left / right shoulder,
 # 6 / 9 hands, 10 / 13 hips, 11 / 14 knees, 12 / 15 feet.
 MAX_CYCLE_S = 10.0      # cycle-time ceiling (a gait whose feet do not move); used as a literal below
 

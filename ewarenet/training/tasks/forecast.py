@@ -4,7 +4,7 @@
 (``ewarenet.models.registry``), the other keys are its own. Every forecaster is called the same
 way, so the task never asks which one it holds: in training it gets the teacher signal too.
 
-Batches come in the data's own (global) coordinates; the task's ``frame`` (``ewarenet.frame``, the
+Batches come in the data's own (global) coordinates; the task's ``frame`` (``ewarenet.models.frame``, the
 one definition the exported artifacts share) moves them to the forecaster's coordinates (``coords``,
 taken from the datamodule) and normalises them with the training split's per-joint statistics
 (``(x - mean) / std``, buffers so checkpoints and exports carry them); models see and predict
@@ -17,7 +17,7 @@ windows get a uniform vector), ``ecn`` (the exported emotion network ``ecn.pt`` 
 observed window, how NTU and PoseTrack get emotion), or ``none`` (uniform). Evaluation may feed a
 trained gate another source without retraining (``use_emotion``: ``TEST_EMOTIONS``), to see whether
 the gate uses emotion at all.
-Metrics (``ewarenet.metrics``): mpjpe (the paper's 'MSE'), root-relative rr_mpjpe and mse (squared
+Metrics (``ewarenet.training.metrics``): mpjpe (the paper's 'MSE'), root-relative rr_mpjpe and mse (squared
 l2 per joint), averaged and per horizon in ``horizons`` (frames), and root ADE / FDE.
 """
 from __future__ import annotations
@@ -27,12 +27,12 @@ from pathlib import Path
 import lightning as L
 import torch
 
-from ewarenet.frame import COORDS, ForecastFrame
-from ewarenet.metrics import ForecastErrors
+from ewarenet.models.frame import COORDS, ForecastFrame
+from ewarenet.training.metrics import ForecastErrors
 from ewarenet.models.masks import last_observed
 from ewarenet.models.registry import build_forecaster
-from ewarenet.skeleton import NUM_EMOTIONS, NUM_JOINTS
-from ewarenet.tasks.optim import build_optimizer, sync_cosine_horizon
+from ewarenet.data.skeleton import NUM_EMOTIONS, NUM_JOINTS
+from ewarenet.training.tasks.optim import build_optimizer, sync_cosine_horizon
 
 EMOTION_SOURCES = ("labels", "ecn", "none")
 # what evaluation may feed the gate instead (use_emotion): "uniform" is "none"; "shuffled" is the labels
@@ -139,7 +139,7 @@ class ForecastTask(L.LightningModule):
             self._ecn[path] = torch.jit.load(str(path), map_location="cpu").eval()
         return self._ecn[path]
 
-    # --- the forecaster's frame (ewarenet.frame: coordinates + normalisation, as in intent.pt) ---------
+    # --- the forecaster's frame (ewarenet.models.frame: coordinates + normalisation, as in intent.pt) ---------
     def normalise(self, rel: torch.Tensor) -> torch.Tensor:
         """Frame coordinates -> the network's (normalised, float32)."""
         return self.frame.normalise(rel)
@@ -211,8 +211,8 @@ class ForecastTask(L.LightningModule):
         batch = getattr(self, "_picture_batch", None)
         if batch is None or self._trainer is None or not self.trainer.is_global_zero:
             return
-        from ewarenet.plots import forecast_figure
-        from ewarenet.skeleton import PARENTS
+        from ewarenet.training.plots import forecast_figure
+        from ewarenet.data.skeleton import PARENTS
 
         n = batch["obs"].shape[0]
         pick = torch.unique(torch.linspace(0, n - 1, min(k, n)).long())      # spread over the batch
@@ -244,8 +244,8 @@ class ForecastTask(L.LightningModule):
 
     def export(self, out_dir, datamodule, extra: dict | None = None, onnx: bool = True) -> dict:
         """``forecaster.pt`` and ``intent.pt`` of this model, in the datamodule's coordinate frame and with
-        its normalisation (see ewarenet.export.export_forecaster)."""
-        from ewarenet.export import export_forecaster
+        its normalisation (see ewarenet.export.intent.export_forecaster)."""
+        from ewarenet.export.intent import export_forecaster
 
         hp = self.hparams
         if hp.get("coords") not in (None, datamodule.coords):      # None: a task that never saw data

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import lightning as L
 
-from ewarenet.runs import CHECKPOINT_KEY
+from ewarenet.training.runs import CHECKPOINT_KEY
 
 
 class StampRun(L.Callback):

@@ -21,10 +21,10 @@ from dataclasses import dataclass
 import lightning as L
 import numpy as np
 
-from ewarenet.datamodules.emotion import ViewDataset
-from ewarenet.embedding import fit_length_np
-from ewarenet.records import ReadResult
-from ewarenet.skeleton import EMOTIONS, NUM_EMOTIONS
+from ewarenet.training.datamodules.emotion import ViewDataset
+from ewarenet.contract.gait_image import fit_length
+from ewarenet.data.records import ReadResult
+from ewarenet.data.skeleton import EMOTIONS, NUM_EMOTIONS
 
 log = logging.getLogger(__name__)
 
@@ -126,6 +126,6 @@ def transfer_dataset(target: TransferSet, *, gait_length: int, view_angles, proj
     if seen != int(model_channels):
         return (f"the model takes C = {model_channels} but the run's views of 3D gaits have C = {seen} "
                 f"(projection {'2d' if project_2d else 'none'})")
-    gaits = np.stack([fit_length_np(g, int(gait_length)) for g in target.gaits]).astype(np.float32)
+    gaits = np.stack([fit_length(g, int(gait_length)) for g in target.gaits]).astype(np.float32)
     return ViewDataset(gaits, target.emotions, view_angles, jitter=False, project_2d=project_2d,
                        random_view_seed=int(seed))

@@ -95,7 +95,7 @@ within 2 m of the origin), random initial heading, gently curving path (yaw rate
 slowly varying), body facing the path tangent, pelvis height from the stance leg plus bounce.
 
 Capture (``capture``, cycle mode; None = off, today's walkers): "varied" or a mapping of knobs
-passes every gait through a randomised capture system, body and clock (``ewarenet.capture``:
+passes every gait through a randomised capture system, body and clock (``ewarenet.data.capture``:
 Kinect-like, retargeted-mocap-like and EWalk-like skeletons and joint placement, body pitch,
 capture rate and clock error, tracking noise, dropped joints filled and masked, heading, turns,
 pace changes). Its draws come from their own stream, so the walkers' styles are unchanged.
@@ -493,7 +493,7 @@ def generate_gaits(n: int, seed: int = 0, *, frames: int = 75, fps: float = 30.0
     same change every 1-2 s); no effect while ``emotion_future`` is 0.
     ``style``: the style table, "default" (``STYLE_TABLE``) or "grounded" (``GROUNDED_TABLE``).
     ``capture`` (cycle mode): None = off; "varied" or a mapping of knobs passes every gait through a
-    randomised capture (``ewarenet.capture``); ``mask`` and ``capture`` then hold what it did.
+    randomised capture (``ewarenet.data.capture``); ``mask`` and ``capture`` then hold what it did.
     """
     if mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
@@ -583,7 +583,7 @@ def generate_gaits(n: int, seed: int = 0, *, frames: int = 75, fps: float = 30.0
     t = np.arange(frames) / fps
     gaits = np.empty((n, frames, NUM_JOINTS, 3), np.float32)
     cap, mask = None, None
-    if knobs is not None:  # each gait is posed at its own capture times (ewarenet.capture)
+    if knobs is not None:  # each gait is posed at its own capture times (ewarenet.data.capture)
         cap = _capture.draw(cap_rng, n, knobs)
         cap["mean_bones"] = _mean_bones(float(knobs["height"][0]))
         mask = np.empty((n, frames, NUM_JOINTS), bool)

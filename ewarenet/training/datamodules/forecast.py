@@ -6,7 +6,7 @@ splits), then cut into windows of ``obs_frames + pred_frames`` frames every ``st
 Windows are index pairs (track, start) sliced on the fly, so memory stays that of the tracks.
 
 Windows are handed out in the tracks' own (global) coordinates. ``coords`` names the forecaster's
-frame (``global``, ``last_frame`` (default) or ``root_relative``; ``ewarenet.frame`` defines them,
+frame (``global``, ``last_frame`` (default) or ``root_relative``; ``ewarenet.models.frame`` defines them,
 and the task applies the frame, as the exported artifact does).
 
 Normalisation statistics (mean and std per joint and channel of the positions in the frame's
@@ -24,10 +24,10 @@ import torch
 from torch.utils.data import Dataset
 
 from ewarenet.contract.resample import resample   # the consumers' resampling: what the artifact is fed
-from ewarenet.datamodules.base import SplitDataModule
-from ewarenet.datamodules.splits import plain, resolve_fractions, split_groups
-from ewarenet.frame import COORDS, ForecastFrame
-from ewarenet.records import GaitRecord, ReadResult
+from ewarenet.training.datamodules.base import SplitDataModule
+from ewarenet.training.datamodules.splits import plain, resolve_fractions, split_groups
+from ewarenet.models.frame import COORDS, ForecastFrame
+from ewarenet.data.records import GaitRecord, ReadResult
 
 log = logging.getLogger(__name__)
 
@@ -198,7 +198,7 @@ class ForecastDataModule(SplitDataModule):
                 "computed_on": f"train split, {n} windows, observed frames only"}
 
     def in_frame(self, obs: np.ndarray, mask: np.ndarray, chunk: int = 4096) -> np.ndarray:
-        """Observed windows ``(W, T_obs, J, C)`` in the forecaster's frame (``ewarenet.frame``, as the task
+        """Observed windows ``(W, T_obs, J, C)`` in the forecaster's frame (``ewarenet.models.frame``, as the task
         and the artifact compute it), float32 numpy; unobserved joints are zeroed (the statistics mask them)."""
         frame = ForecastFrame.identity(self.coords, obs.shape[2], obs.shape[3])
         with torch.no_grad():

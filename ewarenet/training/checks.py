@@ -13,20 +13,22 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from ewarenet.export import load_artifact
+from ewarenet.export.torchscript import load_artifact
+from ewarenet.training.legacy import upgrade_targets
 
 # where train.py composes from: the repository's conf/, beside the package
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
+CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
 
 def prepare(cfg: DictConfig, stage: bool = False) -> tuple:
     """Check a composed config and instantiate its data and model: (datamodule, task, whether the
     intent pipeline trains its emotion network first). ``stage``: this is that emotion network
     (checked with its pipeline already)."""
-    from ewarenet.pipeline import needs_emotion_stage
+    from ewarenet.training.pipeline import needs_emotion_stage
 
     if cfg.model.get("ecn_path"):    # absolute, so evaluate.py finds it from any working directory
         cfg.model.ecn_path = str(Path(cfg.model.ecn_path).resolve())
+    upgrade_targets(cfg, "the composed config")   # a user's config file written before the rooms
     if not stage:
         check_experiment(cfg)
     check_arguments(cfg, ("data", "model", "trainer"))

@@ -1,15 +1,7 @@
 """The generic ``.npz`` format for users' own gaits, and a writer so any reader's output can be saved in it.
 
-One file holds N gaits of a common padded length T:
-
-| array | shape | dtype | |
-| --- | --- | --- | --- |
-| ``gaits`` | (N, T, 16, C) | real | required; canonical joint order, C = 3 (metres, y up) or 2 (pixels) |
-| ``mask`` | (N, T, 16) | bool | optional, True where observed; NaN is allowed only where False |
-| ``length`` | (N,) | int | optional, valid frames per gait (the rest is padding) |
-| ``emotion`` | (N,) | int | optional, canonical order (happy, sad, angry, neutral), -1 = unknown |
-| ``track_id``, ``subject``, ``sequence`` | (N,) | str or int | optional grouping ids for leak-free splits |
-| ``fps`` | () | float | optional (else the reader's ``fps``) |
+The format (its arrays, shapes and dtypes) is ``ewarenet.contract.gait_file``'s, which reads a
+file's arrays and checks them as a whole; this module turns them into records, one gait at a time.
 
 A folder of such files is read file by file (sorted); keys are ``<file stem>/<track_id or index>``, so
 two gaits of one file with one ``track_id`` are an error (a key two files share is prefixed with the
@@ -20,12 +12,13 @@ numpy and the standard library only.
 from __future__ import annotations
 
 import logging
-import zipfile
 from collections.abc import Sequence
 from functools import partial
 from pathlib import Path
 
 import numpy as np
+
+from ewarenet.contract.gait_file import ID_FIELDS, read_gait_arrays
 
 from ..records import (UNKNOWN_EMOTION, DataError, GaitRecord, ReadResult, Skip, as_data_error, nonfinite_problem,
                        to_float32)
@@ -35,44 +28,6 @@ from .folder import check_fps, check_on_error, list_files, read_folder
 log = logging.getLogger(__name__)
 
 READER_VERSION = 1   # bump whenever the records this module produces change (the cache key)
-_ID_FIELDS = ("track_id", "subject", "sequence")
-KNOWN = ("gaits", "mask", "length", "emotion", "fps", *_ID_FIELDS)
-
-
-def _load(path: Path) -> dict:
-    if not path.is_file():
-        raise DataError(path, "file", "npz file not found")
-    if not zipfile.is_zipfile(path):       # np.load would otherwise try to unpickle it
-        raise DataError(path, "file", "not a readable .npz file (not a zip archive; truncated or another format?)")
-    try:
-        z = np.load(path, allow_pickle=False)
-    except Exception as e:  # noqa: BLE001 - a zip numpy cannot open is a broken file, whatever it raises
-        raise DataError(path, "file", f"not a readable .npz file ({type(e).__name__}: {e})") from None
-    with z:
-        return {name: _member(z, name, path) for name in z.files}
-
-
-def _member(z, name: str, path: Path) -> np.ndarray:
-    try:
-        return z[name]
-    except Exception as e:  # noqa: BLE001 - zlib, CRC, EOF, a bad header: all mean a broken array
-        if _needs_pickle(z, name):   # object arrays need pickle, which we never enable
-            raise DataError(path, name, "object array: cannot be loaded without pickle, which this reader never "
-                                        "enables; store ids as str or int arrays") from None
-        raise DataError(path, name, f"truncated or corrupt array {name!r} in {path.name} "
-                                    f"({type(e).__name__}: {e})") from None
-
-
-def _needs_pickle(z, name: str) -> bool:
-    """Whether member ``name``'s .npy header declares an object dtype (read without loading the data)."""
-    member = name if name in z.zip.namelist() else f"{name}.npy"
-    readers = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
-    try:
-        with z.zip.open(member) as fh:
-            read_header = readers.get(np.lib.format.read_magic(fh))
-            return read_header is not None and read_header(fh)[2].hasobject
-    except Exception:  # noqa: BLE001 - an unreadable header is corrupt, not an object array
-        return False
 
 
 def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") -> ReadResult:
@@ -81,40 +36,14 @@ def read_npz(path: str | Path, *, fps: float = 30.0, on_error: str = "raise") ->
     path = Path(path)
     check_on_error(on_error)
     fps = check_fps(fps)
-    z = _load(path)
-    if "gaits" not in z:
-        raise DataError(path, "file", f"no 'gaits' array (found {sorted(z)})")
+    z = read_gait_arrays(path)
     g = z["gaits"]
-    if g.ndim != 4 or g.shape[2] != NUM_JOINTS or g.shape[3] not in (2, 3):
-        raise DataError(path, "gaits", f"expected shape (N, T, 16, C) with C = 2 or 3, got {g.shape}")
-    if not np.issubdtype(g.dtype, np.number) or np.iscomplexobj(g):  # a cast would drop the imaginary part
-        raise DataError(path, "gaits", f"non-numeric or complex dtype {g.dtype}; coordinates must be real")
     n, t = g.shape[:2]
-    unknown = sorted(set(z) - set(KNOWN))
-    if unknown:
-        log.warning("%s: ignoring unknown arrays %s", path, unknown)
-
-    def field(name, shape, kind):
-        if name not in z:
-            return None
-        a = z[name]
-        if a.shape != shape:
-            raise DataError(path, name, f"expected shape {shape}, got {a.shape}")
-        if kind == "int" and not np.issubdtype(a.dtype, np.integer):
-            raise DataError(path, name, f"expected integers, got dtype {a.dtype}")
-        if kind == "bool" and a.dtype != bool:
-            raise DataError(path, name, f"expected a boolean mask, got dtype {a.dtype}")
-        return a
-
-    mask = field("mask", (n, t, NUM_JOINTS), "bool")
-    length = field("length", (n,), "int")
-    emotion = field("emotion", (n,), "int")
-    ids = {k: field(k, (n,), "any") for k in _ID_FIELDS}
-    if "fps" in z:
-        f = z["fps"]
-        if f.shape != () or f.dtype.kind not in "iuf" or not np.isfinite(f) or float(f) <= 0:
-            raise DataError(path, "fps", f"expected a positive scalar, got {f!r}")
-        fps = float(f)
+    if z["unknown"]:
+        log.warning("%s: ignoring unknown arrays %s", path, z["unknown"])
+    mask, length, emotion = z["mask"], z["length"], z["emotion"]
+    ids = {k: z[k] for k in ID_FIELDS}
+    fps = z["fps"] if z["fps"] is not None else fps
     sids = [{k: (str(v[i]) if v is not None else "") for k, v in ids.items()} for i in range(n)]
     keys = _gait_keys(path, [sid["track_id"] for sid in sids])
     out = ReadResult([], [])

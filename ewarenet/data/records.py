@@ -10,20 +10,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ewarenet.contract.gait_file import DataError  # noqa: F401 - one error class for every reader
+
 log = logging.getLogger(__name__)
 
 UNKNOWN_EMOTION = -1
-
-
-class DataError(ValueError):
-    """A file or an entry in it cannot be used. The message names the file and the place."""
-
-    def __init__(self, path: str, where: str, problem: str):
-        self.path, self.where, self.problem = str(path), str(where), str(problem)
-        super().__init__(f"{self.path}: {self.where}: {self.problem}" if where else f"{self.path}: {self.problem}")
-
-    def __reduce__(self):  # picklable, so errors cross process pools intact
-        return (type(self), (self.path, self.where, self.problem))
 
 
 @dataclass

@@ -18,7 +18,7 @@ import hydra
 import lightning as L
 from omegaconf import DictConfig, OmegaConf
 
-from ewarenet.runs import config_hash, is_rank_zero, write_config
+from ewarenet.training.runs import config_hash, is_rank_zero, write_config
 
 log = logging.getLogger(__name__)
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contract.layouts import CANONICAL_JOINTS, CANONICAL_PARENTS, COCO17, NTU25, to_canonical
+from ewarenet.contract.layouts import CANONICAL_JOINTS, CANONICAL_PARENTS, COCO17, NTU25, to_canonical
 
 # The layout (names, parents) and every source skeleton's map onto it are defined once, in the
 # consumer contract (``contract.layouts``, numpy only); the names and functions here are views of it.

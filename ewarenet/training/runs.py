@@ -21,6 +21,8 @@ import time
 import uuid
 from pathlib import Path
 
+from ewarenet.training.legacy import hashed_targets
+
 RUN_FILE = "run.json"
 # what a run leaves in its directory: any of them means the directory is taken
 RUN_OUTPUTS = (RUN_FILE, "config.yaml", "metrics.json", "split.json", "checkpoints", "export")
@@ -138,6 +140,7 @@ def config_hash(cfg) -> str:
     for k in _NOT_HASHED_DATA:
         c.get("data", {}).pop(k, None)
     c.get("model", {}).pop("ecn_path", None)     # where stage 1 wrote its artifact, not what it is
+    c = hashed_targets(c)          # where code lives is not what it computes (``legacy``)
     return hashlib.sha1(json.dumps(c, sort_keys=True, default=str).encode()).hexdigest()[:10]
 
 

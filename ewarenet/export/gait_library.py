@@ -1,10 +1,10 @@
 """The gait library an export ships for the navigation world's bodies: ``export/gait_library.npz``.
 
-Synthetic emotional walkers (``ewarenet.synthetic``, walk mode: walking along a path, so the body
+Synthetic emotional walkers (``ewarenet.data.synthetic``, walk mode: walking along a path, so the body
 model can measure stride and direction), ``PER_EMOTION`` per emotion (balanced, labelled), at the
 artifact's fps, ``SECONDS`` long (at least two gait cycles for the slowest walkers: the cycle
 extraction in ``ewarenet.navigation.body`` needs two), in the generic ``.npz`` format
-(``ewarenet.formats.write_npz``). Their seed is the training seed plus ``SEED_OFFSET``: walkers
+(``ewarenet.data.formats.write_npz``). Their seed is the training seed plus ``SEED_OFFSET``: walkers
 distinct from the ones the forecaster was trained on. ``scripts/gait_library.py`` writes it for a
 run exported before the export wrote one.
 """
@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ewarenet.formats import write_npz
-from ewarenet.synthetic import synthetic_emotion_records
+from ewarenet.data.formats import write_npz
+from ewarenet.data.synthetic import synthetic_emotion_records
 
 FILE_NAME = "gait_library.npz"
 PER_EMOTION = 4

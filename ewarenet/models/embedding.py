@@ -13,8 +13,11 @@ Two steps come before that, here so that every caller does them identically:
   no-op there, but it makes an observed window with a global trajectory (NTU, the synthetic walks)
   look like the data the emotion network is trained on.
 
-The torch path is the implementation; ``gait_to_image_cv2`` is the OpenCV/numpy reference
-(ProxEmo's own pipeline), kept so a test holds the two equal.
+The torch path is the implementation (the exported networks run it, so it must be TorchScript);
+``ewarenet.contract.gait_image`` is its numpy twin for consumers without torch (the learned
+policy's gait images), and ``gait_to_image_cv2`` the OpenCV reference (ProxEmo's own pipeline):
+tests hold all three equal. ``fit_length`` is here in torch for the same reason; data pipelines use
+the contract's numpy one.
 
 Training embeds inside the model too (``EmotionNet.forward``, the module ``ecn.pt`` exports), not
 in the data pipeline: no stage outside the exported network computes the embedding, so training
@@ -30,6 +33,8 @@ from typing import List
 
 import numpy as np
 import torch
+
+from ewarenet.contract.gait_image import fit_length as fit_length_numpy
 
 NUM_VIEW_GROUPS = 4
 DEGREES_PER_GROUP = 90.0
@@ -48,7 +53,8 @@ def class_index(emotion, group):
 
 
 def fit_length(gaits: torch.Tensor, length: int) -> torch.Tensor:
-    """Loop ``(N, T, J, C)`` gaits shorter than ``length`` frames, centre-crop longer ones."""
+    """Loop ``(N, T, J, C)`` gaits shorter than ``length`` frames, centre-crop longer ones (the
+    TorchScript twin of ``ewarenet.contract.gait_image.fit_length``)."""
     t = gaits.shape[1]
     if t < length:
         reps = (length + t - 1) // t
@@ -57,15 +63,6 @@ def fit_length(gaits: torch.Tensor, length: int) -> torch.Tensor:
         start = (t - length) // 2
         gaits = gaits[:, start:start + length]
     return gaits
-
-
-def fit_length_np(gait: np.ndarray, length: int) -> np.ndarray:
-    """numpy twin of :func:`fit_length` for one ``(T, J, C)`` gait (data pipelines, no torch)."""
-    t = gait.shape[0]
-    if t < length:
-        return np.tile(gait, (-(-length // t), 1, 1))[:length]
-    start = (t - length) // 2
-    return gait[start:start + length]
 
 
 def resize_matrix(n_in: int, n_out: int) -> torch.Tensor:
@@ -108,7 +105,7 @@ def gait_to_image_cv2(gait: np.ndarray, size=(244, 244), length: int = 75,
     """Reference implementation with OpenCV for one ``(T, 16, 3)`` gait -> ``(H, W, 3)`` float32."""
     import cv2
 
-    g = fit_length_np(np.asarray(gait, dtype=np.float32), length)
+    g = fit_length_numpy(np.asarray(gait, dtype=np.float32), length)
     if center_root:
         g = g - g[:, :1, :]
     hi = g.max(axis=(0, 1), keepdims=True)

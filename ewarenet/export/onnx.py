@@ -33,7 +33,9 @@ import torch
 from torch import nn
 
 from ewarenet.contract.loader import MANIFEST_KEY
-from ewarenet.export import EmotionCore, ForecasterCore, IntentCore, add_to_index
+from ewarenet.export.artifacts import EmotionCore, ForecasterCore, IntentCore
+from ewarenet.export.torchscript import add_to_index, load_artifact
+from ewarenet.models.emotion_registry import build_emotion_model
 
 log = logging.getLogger(__name__)
 
@@ -112,7 +114,7 @@ def export_intent_onnx(core: IntentCore, manifests: dict[str, dict], out_dir: st
                                      ["future"], manifests["forecaster"], out_dir, "forecaster")}
     if isinstance(core.emotion_net, torch.jit.ScriptModule):
         _skipped("intent.onnx", "its emotion network is TorchScript (a loaded ecn.pt), which torch.onnx.export "
-                 "cannot trace; pass the eager network (ewarenet.export_onnx.eager_emotion_net(ecn_path))")
+                 "cannot trace; pass the eager network (ewarenet.export.onnx.eager_emotion_net(ecn_path))")
         return paths
     paths["intent"] = save_onnx(core, (gaits, mask), ["gaits", "mask"], [o["name"] for o in m["outputs"]], m,
                                 out_dir, "intent")
@@ -121,11 +123,9 @@ def export_intent_onnx(core: IntentCore, manifests: dict[str, dict], out_dir: st
 
 def eager_emotion_net(ecn_path: str | Path) -> nn.Module | None:
     """The eager emotion network behind an exported ``ecn.pt``: the stage-1 checkpoint its manifest names
-    (``source_checkpoint``, relative to the run directory two levels above ``export/ecn.pt``), as an
-    ``EmotionCore``; None (logged) where there is none."""
-    from ewarenet.export import load_artifact
-    from ewarenet.tasks.emotion import EmotionTask
-
+    (``source_checkpoint``, relative to the run directory two levels above ``export/ecn.pt``), rebuilt
+    from the checkpoint's ``net`` hyper-parameters and its ``net.*`` weights (no LightningModule), as
+    an ``EmotionCore``; None (logged) where there is none."""
     path = Path(ecn_path)
     _, manifest = load_artifact(path)
     ckpt = manifest.get("source_checkpoint")
@@ -133,4 +133,12 @@ def eager_emotion_net(ecn_path: str | Path) -> nn.Module | None:
     if full is None or not full.is_file():
         log.info("%s: no source checkpoint beside it (%s); intent.onnx needs the eager emotion network", path, ckpt)
         return None
-    return EmotionCore(EmotionTask.load_from_checkpoint(str(full), map_location="cpu").net.eval())
+    return EmotionCore(emotion_net_from_checkpoint(full))
+
+
+def emotion_net_from_checkpoint(path: str | Path) -> nn.Module:
+    """The plain emotion network of an emotion run's checkpoint (weights only: nothing is unpickled)."""
+    ckpt = torch.load(str(path), map_location="cpu", weights_only=True)
+    net = build_emotion_model(dict(ckpt["hyper_parameters"]["net"]))
+    net.load_state_dict({k[len("net."):]: v for k, v in ckpt["state_dict"].items() if k.startswith("net.")})
+    return net.eval()

@@ -42,11 +42,12 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
-from ewarenet.datamodules.base import SplitDataModule
-from ewarenet.datamodules.splits import KFOLD, kfold_split, resolve_fractions, split_groups
-from ewarenet.embedding import DEGREES_PER_GROUP, PROXEMO_VIEW_ANGLES, class_index, fit_length_np, view_group
-from ewarenet.records import ReadResult
-from ewarenet.skeleton import EMOTIONS, NUM_EMOTIONS, body_heading, rotate_y
+from ewarenet.training.datamodules.base import SplitDataModule
+from ewarenet.training.datamodules.splits import KFOLD, kfold_split, resolve_fractions, split_groups
+from ewarenet.contract.gait_image import fit_length
+from ewarenet.models.embedding import DEGREES_PER_GROUP, PROXEMO_VIEW_ANGLES, class_index, view_group
+from ewarenet.data.records import ReadResult
+from ewarenet.data.skeleton import EMOTIONS, NUM_EMOTIONS, body_heading, rotate_y
 
 log = logging.getLogger(__name__)
 
@@ -82,7 +83,7 @@ def face_heading_zero(gait: np.ndarray) -> np.ndarray:
 def fit_window(window: np.ndarray, length: int, align: bool) -> np.ndarray:
     """A window as the network gets it: looped / cropped to ``length``, optionally facing heading 0
     (averaged over those frames)."""
-    g = fit_length_np(np.asarray(window, dtype=np.float32), length)
+    g = fit_length(np.asarray(window, dtype=np.float32), length)
     return face_heading_zero(g) if align else g
 
 
