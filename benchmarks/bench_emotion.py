@@ -17,8 +17,6 @@ numbers mean nothing).
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import statistics
 import sys
 import time
@@ -29,22 +27,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
+from _common import median_time, print_machine  # noqa: E402
 
 from ewarenet.models.embedding import gait_to_image, gait_to_image_cv2  # noqa: E402
 from ewarenet.models.ecn import ECN, ECNConfig  # noqa: E402
 
 CPU_NET = dict(image_size=[32, 32], channels=[8, 16, 8], padding=1, head="pooled")   # conf/model/ecn_cpu.yaml
-
-
-def timed(fn, repeats: int, warmup: int) -> float:
-    for _ in range(warmup):
-        fn()
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def interleaved(fns: dict, rounds: int, warmup: int) -> dict:
@@ -93,11 +81,8 @@ def main() -> None:
     repeats, batch, ecn_batch, warmup = (1, 4, 2, 1) if args.quick else (args.repeats, args.batch, 64, 2)
     rounds = 1 if args.quick else max(3, repeats // 4)
     torch.manual_seed(0)
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"torch {torch.__version__} ({torch.get_num_threads()} threads), OpenCV {cv2.__version__} "
-          f"({cv2.getNumThreads()} threads)")
-    if hasattr(os, "getloadavg"):
-        print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print_machine(f"torch {torch.__version__} ({torch.get_num_threads()} threads)",
+                  f"OpenCV {cv2.__version__} ({cv2.getNumThreads()} threads)")
     if args.only != "ecn":
         embedding_table(batch, rounds, warmup)
     if args.only != "embedding":
@@ -131,8 +116,8 @@ def ecn_table(ecn_batch: int, repeats: int, warmup: int, quick: bool) -> None:
         h, w = cfg.image_size
         x1, xb = torch.rand(1, 3, h, w) * 255, torch.rand(ecn_batch, 3, h, w) * 255
         with torch.inference_mode():
-            t1 = timed(lambda: net(x1), repeats, warmup)
-            tb = timed(lambda: net(xb), 1 if quick else max(3, repeats // 5 if h > 100 else repeats), warmup)
+            t1 = median_time(lambda: net(x1), repeats, warmup)
+            tb = median_time(lambda: net(xb), 1 if quick else max(3, repeats // 5 if h > 100 else repeats), warmup)
         print(f"{name:>22} {n_params:>9,} {1000 * t1:>13.2f} {1000 * tb / ecn_batch:>18.2f}")
 
 

@@ -16,10 +16,7 @@ that keeps every benchmark running; its numbers mean nothing; ONNX for parallel 
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -29,6 +26,7 @@ import tempfile  # noqa: E402
 
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
+from _common import call_times, print_machine  # noqa: E402
 from hydra import compose, initialize_config_dir  # noqa: E402
 from hydra.utils import instantiate  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
@@ -41,13 +39,7 @@ from ewarenet.export.torchscript import load_artifact  # noqa: E402
 
 
 def percentiles(fn, repeats: int, warmup: int = 3) -> tuple[float, float]:
-    for _ in range(warmup):
-        fn()
-    ts = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t)
+    ts = call_times(fn, repeats, warmup)
     return float(np.median(ts) * 1000), float(np.percentile(ts, 90) * 1000)
 
 
@@ -98,8 +90,7 @@ def main() -> None:
     repeats = 1 if args.quick else args.repeats
     few = 1 if args.quick else max(5, repeats // 3)
     torch.manual_seed(0)
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__} "
-          f"({torch.get_num_threads()} threads)")
+    print_machine(f"torch {torch.__version__} ({torch.get_num_threads()} threads)")
     models = {d: build(d) for d in ("parallel", "autoregressive")}
     t_obs, c = models["parallel"].obs_frames, models["parallel"].channels
     n_params = sum(p.numel() for p in models["parallel"].core.forecaster.parameters())

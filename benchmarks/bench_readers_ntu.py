@@ -12,9 +12,6 @@ repeat (for the test that keeps every benchmark running; its numbers mean nothin
 """
 from __future__ import annotations
 
-import argparse
-import os
-import platform
 import sys
 import tempfile
 import time
@@ -23,20 +20,11 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
+from _common import call_times, print_machine, size_arguments  # noqa: E402
 
 from ewarenet.data.formats.ntu import parse_skeleton, read_ntu_dir, read_ntu_file  # noqa: E402
 
 LINE = " ".join(["%.7g"] * 11) + " %d"
-
-
-def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def write_corpus(root: Path, n_files: int, n_frames: int, n_bodies: int, seed: int = 0) -> list[Path]:
@@ -86,30 +74,14 @@ def naive_parse(path: Path) -> int:
 
 
 def best(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
+    return min(call_times(fn, repeats))
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--files", type=int, default=200)
-    ap.add_argument("--frames", type=int, default=100)
-    ap.add_argument("--bodies", type=int, default=2)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--quick", action="store_true", help="smallest settings (a smoke run; numbers mean nothing)")
-    args = ap.parse_args()
-    if args.quick:
-        args.files, args.frames, args.repeats = 4, 20, 1
+    args = size_arguments(__doc__, {"files": 200, "frames": 100, "bodies": 2, "workers": 2, "repeats": 3},
+                          {"files": 4, "frames": 20, "repeats": 1})
 
-    print(f"machine: {cpu_name()}, {os.cpu_count()} cores, {platform.system()} {platform.release()}; "
-          f"python {platform.python_version()}, numpy {np.__version__}")
-    if hasattr(os, "getloadavg"):
-        print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print_machine(f"numpy {np.__version__}")
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp) / "nturgb+d_skeletons"
         root.mkdir()

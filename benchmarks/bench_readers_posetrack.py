@@ -12,11 +12,7 @@ its numbers mean nothing).
 """
 from __future__ import annotations
 
-import argparse
 import json
-import os
-import platform
-import statistics
 import sys
 import tempfile
 import time
@@ -25,6 +21,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
+from _common import median_time, print_machine, size_arguments  # noqa: E402
 
 from ewarenet.data.formats.posetrack import read_posetrack_dir  # noqa: E402
 from ewarenet.data.skeleton import COCO17_NAMES  # noqa: E402
@@ -73,26 +70,9 @@ def write_video(path: Path, vid: str, n_tracks: int, rng: np.random.Generator) -
     return len(annotations)
 
 
-def timed(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
-
-
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--videos", type=int, default=100)
-    ap.add_argument("--tracks", type=int, default=10)
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--quick", action="store_true", help="smallest settings (a smoke run; numbers mean nothing)")
-    args = ap.parse_args()
-    if args.quick:
-        args.videos, args.tracks, args.repeats = 3, 2, 1
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"python {platform.python_version()}, numpy {np.__version__}")
+    args = size_arguments(__doc__, {"videos": 100, "tracks": 10, "repeats": 3}, {"videos": 3, "tracks": 2, "repeats": 1})
+    print_machine(f"numpy {np.__version__}")
     rng = np.random.default_rng(0)
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp) / "annotations" / "train"
@@ -105,7 +85,7 @@ def main() -> None:
         print(f"result: {len(res.records)} records, {sum(r.num_frames for r in res.records)} frames, "
               f"skipped {res.summary()['skipped_by_reason']}")
         for workers in (1, 2):
-            t = timed(lambda: read_posetrack_dir(tmp, workers=workers, progress=False), args.repeats)
+            t = median_time(lambda: read_posetrack_dir(tmp, workers=workers, progress=False), args.repeats)
             print(f"workers={workers}: {t:.2f} s per read, {n / t:,.0f} annotated person-frames/s "
                   f"(median of {args.repeats})")
         cache = Path(tmp) / "cache"

@@ -24,6 +24,8 @@
 #   EXTRA      more train.py overrides
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/_common.sh
+. scripts/_common.sh
 MODELS=${MODELS:-ecn_cpu,stgcn,affective,gait_heuristic}
 SEEDS=${SEEDS:-0,1,2}
 DATASETS=${DATASETS:-synthetic_varied}
@@ -57,12 +59,8 @@ esac
 for name in $REAL; do         # a real set's rows where its folder is in data/ (see conf/data/<name>.yaml)
   if [ -d "$DATA_DIR/$name" ]; then DATASETS="$DATASETS $name"; fi
 done
-for data in $DATASETS; do
-  if [ -e "$OUT/$data" ]; then
-    echo "$OUT/$data already holds runs; choose another OUT (each run directory holds one run)" >&2
-    exit 2
-  fi
-done
+# shellcheck disable=SC2086
+refuse_used_out "$OUT" $DATASETS
 
 for data in $DATASETS; do
   # logger=csv: no TensorBoard figures every epoch; export=true writes each model's ecn.pt (no .onnx twins)

@@ -6,6 +6,8 @@
 # a directory holds one run, so a second table goes elsewhere), EXTRA (more overrides).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/_common.sh
+. scripts/_common.sh
 DATASETS=${DATASETS:-synthetic_walks}
 SEEDS=${SEEDS:-0,1,2}
 OUT=${OUT:-outputs/table/$(date +%Y-%m-%d_%H-%M-%S)}
@@ -14,12 +16,8 @@ METHODS=zero_velocity,constant_velocity,root_velocity,gru,dct_mlp,transformer_no
 
 # one emotion network for every gated forecaster, trained on the synthetic emotional walkers:
 # 3D for 3D data, on image-plane projections for 2D data (PoseTrack)
-for data in $DATASETS; do
-  if [ -e "$OUT/$data" ]; then
-    echo "$OUT/$data already holds runs; choose another OUT (each run directory holds one run)" >&2
-    exit 2
-  fi
-done
+# shellcheck disable=SC2086
+refuse_used_out "$OUT" $DATASETS
 for data in $DATASETS; do
   if [ "$data" = posetrack ]; then ecn=ecn2d; ecn_data=synthetic_2d; else ecn=ecn; ecn_data=synthetic; fi
   if [ ! -f "$OUT/$ecn/export/ecn.pt" ]; then

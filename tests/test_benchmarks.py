@@ -45,7 +45,7 @@ def assert_measured(out: str, patterns: list[str]) -> None:
 
 
 def test_every_benchmark_script_is_covered():
-    assert sorted(p.name for p in BENCHMARKS.glob("*.py")) == sorted(MEASURED)
+    assert sorted(p.name for p in BENCHMARKS.glob("bench_*.py")) == sorted(MEASURED)      # _common.py: their helpers
 
 
 @pytest.mark.parametrize("script", sorted(set(MEASURED) - {"bench_intent.py"}))

@@ -114,12 +114,10 @@ def resolve(capture) -> dict | None:
         capture = {}
     if not isinstance(capture, Mapping):
         raise ValueError(f"capture must be None, 'none', 'varied' or a mapping of knobs, got {capture!r}")
-    knobs = dict(VARIED)
-    for key, value in capture.items():
-        if key not in VARIED:
-            raise ValueError(f"capture: unknown knob {key!r}; knobs: {sorted(VARIED)}")
-        knobs[key] = value
-    return _checked(knobs)
+    unknown = [key for key in capture if key not in VARIED]
+    if unknown:
+        raise ValueError(f"capture: unknown knob {unknown[0]!r}; knobs: {sorted(VARIED)}")
+    return _checked({**VARIED, **capture})
 
 
 def _number(knobs: dict, key: str, lo: float = 0.0, hi: float = np.inf) -> float:

@@ -15,7 +15,7 @@ import torch
 from torch import nn
 
 from ewarenet.models.masks import fill_unobserved, last_observed
-from ewarenet.models.registry import ForecasterSizes, register_forecaster
+from ewarenet.models.registry import ForecasterSizes, keep_sizes, register_forecaster
 
 
 def dct_matrix(n: int) -> torch.Tensor:
@@ -76,10 +76,8 @@ class DCTMLP(nn.Module):
 
     def __init__(self, cfg: DCTMLPConfig):
         super().__init__()
-        self.cfg = cfg
+        keep_sizes(self, cfg)
         jc = cfg.joints * cfg.channels
-        self.joints, self.channels = cfg.joints, cfg.channels
-        self.obs_frames, self.pred_frames = cfg.obs_frames, cfg.pred_frames
         frames = cfg.obs_frames + cfg.pred_frames
         self.register_buffer("dct", dct_matrix(frames), persistent=False)
         self.fc_in = nn.Linear(jc + cfg.joints, cfg.dim)

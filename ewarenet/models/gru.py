@@ -15,7 +15,7 @@ import torch
 from torch import nn
 
 from ewarenet.models.masks import fill_unobserved, last_observed
-from ewarenet.models.registry import ForecasterSizes, register_forecaster
+from ewarenet.models.registry import ForecasterSizes, keep_sizes, register_forecaster
 
 
 @dataclass
@@ -54,10 +54,8 @@ class GRUSeq2Seq(nn.Module):
 
     def __init__(self, cfg: GRUSeq2SeqConfig):
         super().__init__()
-        self.cfg = cfg
+        keep_sizes(self, cfg)
         jc = cfg.joints * cfg.channels
-        self.joints, self.channels = cfg.joints, cfg.channels
-        self.obs_frames, self.pred_frames = cfg.obs_frames, cfg.pred_frames
         self.use_emotion = bool(cfg.use_emotion)
         self.offset_inputs = bool(cfg.offset_inputs)
         pose_in = 2 * jc if self.offset_inputs else jc

@@ -142,5 +142,13 @@ class ForecasterSizes:
                              f"{self.channels}, {self.obs_frames}, {self.pred_frames}")
 
 
+def keep_sizes(module: nn.Module, cfg: ForecasterSizes) -> None:
+    """Store a forecaster's config and the task's sizes on it (``cfg``, ``joints``, ``channels``,
+    ``obs_frames``, ``pred_frames``): what every forecaster's ``__init__`` starts with."""
+    module.cfg = cfg
+    module.joints, module.channels = cfg.joints, cfg.channels
+    module.obs_frames, module.pred_frames = cfg.obs_frames, cfg.pred_frames
+
+
 def num_parameters(module: nn.Module, trainable_only: bool = True) -> int:
     return sum(p.numel() for p in module.parameters() if p.requires_grad or not trainable_only)

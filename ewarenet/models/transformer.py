@@ -40,7 +40,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from ewarenet.models.masks import last_observed
-from ewarenet.models.registry import ForecasterSizes, register_forecaster
+from ewarenet.models.registry import ForecasterSizes, keep_sizes, register_forecaster
 
 
 GATINGS = ("multiply", "film", "none")
@@ -162,10 +162,8 @@ class EmotionForecaster(nn.Module):
 
     def __init__(self, cfg: ForecasterConfig):
         super().__init__()
-        self.cfg = cfg
+        keep_sizes(self, cfg)
         d, jc = cfg.d_model, cfg.joints * cfg.channels
-        self.joints, self.channels = cfg.joints, cfg.channels
-        self.obs_frames, self.pred_frames = cfg.obs_frames, cfg.pred_frames
         self.gated = cfg.gating != "none"
         self.autoregressive = cfg.decoding == "autoregressive"
         self.sampling_prob = float(cfg.sampling_prob)

@@ -8,7 +8,6 @@ fitted once on the whole training split before the first epoch, and the run stop
 epoch's validation, so its checkpoint and export follow the same path as every other model's."""
 from __future__ import annotations
 
-import lightning as L
 import torch
 import torch.nn.functional as F
 from torchmetrics import MetricCollection
@@ -18,7 +17,8 @@ from ewarenet.models.embedding import NUM_VIEW_GROUPS
 from ewarenet.models.ecn import split_probabilities
 from ewarenet.models.emotion_registry import build_emotion_model, emotion_config
 from ewarenet.data.skeleton import EMOTIONS, NUM_EMOTIONS
-from ewarenet.training.tasks.optim import build_optimizer, sync_cosine_horizon
+from ewarenet.training.tasks.base import SplitScoredTask
+from ewarenet.training.tasks.optim import build_optimizer
 
 
 def _metrics() -> MetricCollection:
@@ -30,7 +30,7 @@ def _metrics() -> MetricCollection:
     })
 
 
-class EmotionTask(L.LightningModule):
+class EmotionTask(SplitScoredTask):
     """Hyper-parameters are plain dicts (checkpoints load with ``weights_only=True``)."""
 
     datamodule_kind = "emotion"
@@ -110,21 +110,6 @@ class EmotionTask(L.LightningModule):
         from ewarenet.training.plots import confusion_figure
 
         exp.add_figure(f"{split}/confusion_matrix", confusion_figure(cm.numpy(), EMOTIONS), self.current_epoch)
-
-    def validation_step(self, batch, batch_idx):
-        self._eval_step(batch, "val")
-
-    def on_validation_epoch_end(self):
-        self._eval_epoch_end("val")
-
-    def test_step(self, batch, batch_idx):
-        self._eval_step(batch, "test")
-
-    def on_test_epoch_end(self):
-        self._eval_epoch_end("test")
-
-    def on_train_start(self):
-        sync_cosine_horizon(self.trainer)
 
     def on_train_epoch_end(self):
         if self.fitted_from_data:       # one epoch: its validation scores the fit and checkpoints it

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import lightning as L
 import torch
 
 from ewarenet.models.frame import COORDS, ForecastFrame
@@ -32,7 +31,8 @@ from ewarenet.training.metrics import ForecastErrors
 from ewarenet.models.masks import last_observed
 from ewarenet.models.registry import build_forecaster
 from ewarenet.data.skeleton import NUM_EMOTIONS, NUM_JOINTS
-from ewarenet.training.tasks.optim import build_optimizer, sync_cosine_horizon
+from ewarenet.training.tasks.base import SplitScoredTask
+from ewarenet.training.tasks.optim import build_optimizer
 
 EMOTION_SOURCES = ("labels", "ecn", "none")
 # what evaluation may feed the gate instead (use_emotion): "uniform" is "none"; "shuffled" is the labels
@@ -40,7 +40,7 @@ EMOTION_SOURCES = ("labels", "ecn", "none")
 TEST_EMOTIONS = ("labels", "ecn", "uniform", "shuffled")
 
 
-class ForecastTask(L.LightningModule):
+class ForecastTask(SplitScoredTask):
     datamodule_kind = "forecast"
     monitor, monitor_mode = "val/mpjpe", "min"
 
@@ -191,12 +191,6 @@ class ForecastTask(L.LightningModule):
         self.log(f"{split}/mpjpe", logs.pop(f"{split}/mpjpe"), prog_bar=True, sync_dist=True)
         self.log_dict(logs, sync_dist=True)
 
-    def validation_step(self, batch, batch_idx):
-        self._eval_step(batch, "val")
-
-    def on_validation_epoch_end(self):
-        self._eval_epoch_end("val")
-
     def test_step(self, batch, batch_idx):
         self._eval_step(batch, "test")
         if batch_idx == 0:
@@ -232,9 +226,6 @@ class ForecastTask(L.LightningModule):
 
         plt.close(fig)
         self._picture_batch = None
-
-    def on_train_start(self):
-        sync_cosine_horizon(self.trainer)
 
     def configure_optimizers(self):
         if not self.trainable:
