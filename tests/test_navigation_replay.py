@@ -187,7 +187,7 @@ def test_check_env_passes_on_the_replay_and_paper_scenarios(scenario, file):
         check_env(env)
     assert [str(w.message) for w in caught] == []
     if file:                                        # the busy span: several people at once
-        assert env.slots >= 10 and env._replay.dropped == 0
+        assert env.slots >= 10 and env.crowd.replay.dropped == 0
 
 
 def test_obstacle_jitter_moves_the_map_per_seed():

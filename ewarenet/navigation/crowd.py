@@ -18,14 +18,24 @@ with ``n`` the unit vector from the other body to i, ``w = lambda + (1 - lambda)
 (people ahead count more than people behind) and the speed capped at ``1.3 v0_i``. A pedestrian
 that reaches its goal walks back to a new point of the region it came from (flows go on for the
 whole episode).
+
+``SocialForceCrowd`` is the world's crowd of this kind (the ``crowds.CrowdModel`` interface):
+``crowd.n`` pedestrians placed on the scenario's flows at each reset, each with an emotion that
+sets its preferred speed (times its own pace).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ewarenet.navigation.comfort import EMOTIONS
 from ewarenet.navigation.geometry import length, nearest_on_segments
+
+if TYPE_CHECKING:                       # scenario.py imports this module
+    from ewarenet.navigation.crowds import Place
+    from ewarenet.navigation.scenario import CrowdSpec
 
 
 @dataclass(frozen=True)
@@ -47,10 +57,14 @@ class Crowd:
     regions they walk between (``home`` and ``away`` rectangles, ``(N, 4)``: x0, y0, x1, y1)."""
 
     def __init__(self, pos, vel, goal, v0, radius, home, away, params: SocialForce, rng: np.random.Generator):
+        self.params = params
+        self.set_state(pos, vel, goal, v0, radius, home, away, rng)
+
+    def set_state(self, pos, vel, goal, v0, radius, home, away, rng: np.random.Generator) -> None:
         self.pos, self.vel, self.goal = (np.array(x, dtype=float).reshape(-1, 2) for x in (pos, vel, goal))
         self.v0, self.radius = np.asarray(v0, dtype=float), np.asarray(radius, dtype=float)
         self.home, self.away = np.asarray(home, dtype=float), np.asarray(away, dtype=float)
-        self.params, self.rng = params, rng
+        self.rng = rng
 
     def __len__(self) -> int:
         return len(self.pos)
@@ -94,6 +108,62 @@ class Crowd:
         if arrived.any():                                                   # walk back where it came from
             self.home[arrived], self.away[arrived] = self.away[arrived].copy(), self.home[arrived].copy()
             self.goal[arrived] = sample_in(self.away[arrived], self.rng)
+
+
+class SocialForceCrowd(Crowd):
+    """The world's social-force crowd (``crowds.CrowdModel``) for a scenario's ``crowd`` spec, at
+    the control step ``dt``, keeping ``history`` positions per pedestrian. Its state is empty until
+    ``reset`` places the pedestrians; every slot always holds one."""
+
+    def __init__(self, spec: CrowdSpec, dt: float, history: int):
+        empty = np.zeros((0, 2))
+        super().__init__(empty, empty, empty, [], [], np.zeros((0, 4)), np.zeros((0, 4)), spec.social_force, None)
+        self.spec, self.dt, self.keep = spec, float(dt), int(history)
+        self.slots, self.reacts_to_robot = spec.n, bool(spec.reacts_to_robot)
+        self.speed_bound = max(spec.speed.values()) * (1 + spec.speed_jitter) * spec.social_force.max_speed_factor
+        self.speeds = np.array([spec.speed[e] for e in EMOTIONS])
+        self.emotions, self.present = np.zeros(0, np.int64), np.zeros(0, bool)
+        self.newcomers = np.zeros(0, np.int64)                # nobody comes or goes
+        self._history = np.zeros((self.keep, 0, 2))
+
+    def start_clearance(self) -> list:
+        return []                                           # placed around the robot, after it
+
+    def reset(self, rng: np.random.Generator, robot_xy, robot_radius: float, place: Place) -> None:
+        """Each pedestrian drawn in its flow's start region, clear of the obstacles, the robot and
+        those placed before it; then the goals, the emotions and the paces, in that order."""
+        c = self.spec
+        flows = [c.flows[k % len(c.flows)] for k in range(c.n)]
+        home, away = np.array([f.start for f in flows]).reshape(-1, 4), np.array([f.goal for f in flows]).reshape(-1, 4)
+        pos = np.zeros((c.n, 2))
+        placed = [(robot_xy, robot_radius)]
+        for k in range(c.n):                      # free of obstacles and of the bodies placed before
+            pos[k] = place(lambda: sample_in(home[k], rng)[0], c.radius,
+                           f"pedestrian {k} (crowd.flows[{k % len(c.flows)}].start)", placed)
+            placed.append((pos[k], c.radius))
+        goal = sample_in(away, rng)
+        self.emotions = c.draw_emotions(rng, c.n)
+        self.pace = rng.uniform(1 - c.speed_jitter, 1 + c.speed_jitter, c.n)    # each one's own pace
+        v0 = self.speeds[self.emotions] * self.pace
+        to_goal = goal - pos
+        vel = v0[:, None] * to_goal / np.maximum(length(to_goal)[:, None], 1e-9)
+        self.set_state(pos, vel, goal, v0, np.full(c.n, c.radius), home, away, rng)
+        self.present = np.ones(c.n, bool)
+        back = np.arange(self.keep - 1, -1, -1)[:, None, None] * self.dt       # walked at its start velocity so far
+        self._history = self.pos[None] - back * self.vel[None]                 # (history, n, 2)
+
+    def step(self, dt: float, others_pos, others_radius, segments) -> None:
+        super().step(dt, others_pos, others_radius, segments)
+        self._history = np.concatenate([self._history[1:], self.pos[None]])
+
+    def history(self, h: int) -> np.ndarray:
+        if h > self.keep:
+            raise ValueError(f"SocialForceCrowd keeps {self.keep} positions, asked for {h}")
+        return self._history[self.keep - h:]
+
+    def turn(self, slots: np.ndarray, emotions: np.ndarray) -> None:
+        self.emotions[slots] = emotions
+        self.v0 = self.speeds[self.emotions] * self.pace
 
 
 def sample_in(rects, rng: np.random.Generator) -> np.ndarray:

@@ -27,8 +27,12 @@ import os
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ewarenet.navigation.scenario import CrowdSpec, Scenario
 
 REPO = Path(__file__).resolve().parents[2]
 ENV_VAR = "EWARENET_CROWDS"
@@ -209,15 +213,33 @@ def _assign(present: np.ndarray, max_slots: int) -> tuple[np.ndarray, int]:
 
 
 class ReplayCrowd:
-    """The world's crowd for a replay: the same attributes the world reads from ``crowd.Crowd``
-    (``pos``, ``vel``, ``radius`` by slot; NaN where a slot is empty) and a ``step`` that ignores
-    the robot and the walls (replayed pedestrians do not react)."""
+    """The world's crowd for a replay (``crowds.CrowdModel``): ``pos``, ``vel``, ``radius`` by slot
+    (NaN where a slot is empty) at the episode's state ``k``, and a ``step`` that ignores the robot
+    and the walls (replayed pedestrians do not react). Emotions are drawn per pedestrian of the
+    span at each reset; a slot shows its occupant's."""
 
-    def __init__(self, replay: Replay, radius: float, dt: float):
-        self.replay, self.dt = replay, dt
+    reacts_to_robot = False
+
+    def __init__(self, replay: Replay, radius: float, dt: float, spec: CrowdSpec):
+        self.replay, self.dt, self.spec = replay, dt, spec
+        self.slots = replay.slots
         self.radius = np.full(replay.slots, float(radius))
+        # the replay's fastest step (and a margin for rounding)
+        self.speed_bound = replay.max_speed * 1.01 + 0.01
         self.k = replay.history - 1                      # state 0 of the episode
+        self._ped_emotion = np.zeros(len(replay), np.int64)
         self._update()
+        self.newcomers = np.zeros(0, np.int64)
+
+    @classmethod
+    def for_scenario(cls, s: Scenario) -> ReplayCrowd:
+        """The replayed span of the scenario's ``crowd.replay``; the file is read here, when the world
+        is built, not when the scenario loads, so scenario files load where the data is absent."""
+        spec = s.crowd.replay
+        tracks = load_tracks(spec.file, spec.frame_step, spec.annotation_hz)
+        replay = Replay(tracks, spec.start_time, s.max_steps, s.dt, spec.speedup, s.observation.history,
+                        spec.window, spec.max_slots)
+        return cls(replay, s.crowd.radius, s.dt, s.crowd)
 
     def __len__(self) -> int:
         return self.replay.slots
@@ -226,20 +248,46 @@ class ReplayCrowd:
         r, k = self.replay, self.k
         self.occupant = r.occupant[k]
         self.pos = r.slot_xy[k].copy()
-        here = self.occupant >= 0
+        here = self.present = self.occupant >= 0
         self.vel = np.full_like(self.pos, np.nan)
         if k > 0:
             occ = self.occupant[here]
             self.vel[here] = (r.window_xy[k, occ] - r.window_xy[k - 1, occ]) / self.dt
+        self._slot_emotions()
+
+    def _slot_emotions(self) -> None:
+        """Each slot's emotion from its occupant's (-1 where empty)."""
+        here = self.present
+        self.emotions = np.full(len(here), -1)
+        self.emotions[here] = self._ped_emotion[self.occupant[here]]
+
+    def start_clearance(self) -> list:
+        """The pedestrians present at the episode's state 0."""
+        first = self.replay.slot_xy[self.replay.history - 1]
+        return [(p, self.spec.radius) for p in first[np.isfinite(first[:, 0])]]
+
+    def reset(self, rng: np.random.Generator, robot_xy=None, robot_radius=None, place=None) -> None:
+        """Back to the span's first state; each pedestrian of the span draws its emotion."""
+        self.k = self.replay.history - 1
+        self._ped_emotion = self.spec.draw_emotions(rng, len(self.replay))
+        self._update()
+        self.newcomers = np.zeros(0, np.int64)
 
     def step(self, dt: float, *ignored) -> None:
+        before = self.occupant
         self.k = min(self.k + 1, len(self.replay.times) - 1)
         self._update()
+        self.newcomers = np.flatnonzero((self.occupant != before) & self.present)
 
     def history(self, h: int) -> np.ndarray:
         """(h, slots, 2) each slot's pedestrian's last ``h`` positions (oldest first; NaN where empty)."""
         r, k = self.replay, self.k
         out = np.full((h, self.replay.slots, 2), np.nan)
-        here = np.flatnonzero(self.occupant >= 0)
+        here = np.flatnonzero(self.present)
         out[:, here] = r.window_xy[k - h + 1:k + 1][:, self.occupant[here]]
         return out
+
+    def turn(self, slots: np.ndarray, emotions: np.ndarray) -> None:
+        """The reaction changes the emotions of the slots' pedestrians, never their paths."""
+        self._ped_emotion[self.occupant[slots]] = emotions
+        self._slot_emotions()

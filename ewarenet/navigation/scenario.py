@@ -86,6 +86,11 @@ class CrowdSpec:
     social_force: SocialForce = SocialForce()
     replay: ReplaySpec | None = None     # real tracks instead of n / flows (they never react to the robot)
 
+    def draw_emotions(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` emotions (indices into ``comfort.EMOTIONS``) drawn with ``emotions``' probabilities."""
+        probs = np.array([self.emotions[e] for e in EMOTIONS], dtype=float)
+        return rng.choice(len(EMOTIONS), size=n, p=probs / probs.sum())
+
 
 @dataclass(frozen=True)
 class Observation:

@@ -5,7 +5,9 @@ crowd={"n": 10})``: keyword arguments override the scenario's keys, see ``scenar
 Robot: a unicycle disc, action ``[v, w]`` with ``v in [0, v_max]``, ``w in [-w_max, w_max]``
 (clipped), integrated at the heading's midpoint over each ``dt``. Pedestrians: a social-force
 crowd (``crowd.py``), each with an emotion drawn from the scenario's probabilities that sets its
-preferred speed and its true comfort radius (the comfort constant ``c_j``, metres).
+preferred speed and its true comfort radius (the comfort constant ``c_j``, metres). The world
+speaks to its crowd only through ``crowds.CrowdModel`` (``crowds.make_crowd`` picks the scenario's:
+social force or replay); ``SocialNavEnv(..., crowd_model=f)`` walks the crowd ``f(scenario)`` instead.
 
 Observation (a Dict):
 - ``scans`` (3, beams): the last three lidar scans, oldest first (reset repeats the first);
@@ -54,6 +56,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Callable
 
 import gymnasium
 import numpy as np
@@ -62,9 +65,8 @@ from gymnasium import spaces
 from ewarenet.navigation import metrics
 from ewarenet.navigation.body import Bodies, load_library, to_robot_frame
 from ewarenet.navigation.comfort import COMFORT_CM, EMOTIONS
-from ewarenet.navigation.crowd import Crowd, sample_in
+from ewarenet.navigation.crowds import CrowdModel, make_crowd
 from ewarenet.navigation.geometry import distance_to_segments, inside_polygons, length, to_frame
-from ewarenet.navigation.replay import Replay, ReplayCrowd, load_tracks
 from ewarenet.navigation.scenario import Scenario, load_scenario
 
 NEGATIVE = np.array([e in ("sad", "angry") for e in EMOTIONS])
@@ -74,7 +76,8 @@ MAX_TRIES = 200          # rejection sampling of free start positions
 class SocialNavEnv(gymnasium.Env):
     metadata = {"render_modes": []}
 
-    def __init__(self, scenario: str | Scenario = "open_space", render_mode=None, **overrides):
+    def __init__(self, scenario: str | Scenario = "open_space", render_mode=None,
+                 crowd_model: Callable[[Scenario], CrowdModel] = make_crowd, **overrides):
         if isinstance(scenario, Scenario):
             if overrides:
                 raise ValueError("overrides apply to a scenario name or file, not to a Scenario object")
@@ -83,13 +86,11 @@ class SocialNavEnv(gymnasium.Env):
             self.scenario = load_scenario(scenario, **overrides)
         s = self._base = self.scenario
         self.render_mode = render_mode
-        self._replay = self._build_replay(s)
+        self.crowd = crowd_model(s)
         self._segments = s.segments
         self._half_fov = np.deg2rad(s.lidar.fov_deg) / 2
-        self._speeds = np.array([s.crowd.speed[e] for e in EMOTIONS])
         # a world without people keeps one slot that is never visible (gymnasium spaces cannot be empty)
-        n_people = self._replay.slots if self._replay is not None else s.crowd.n
-        self.slots, h, r = max(n_people, 1), s.observation.history, s.robot
+        self.slots, h, r = max(self.crowd.slots, 1), s.observation.history, s.robot
         n = self.slots
         self.action_space = spaces.Box(np.array([0.0, -r.w_max], np.float32), np.array([r.v_max, r.w_max], np.float32))
         # bounds that hold by construction: the goal is no farther than the arena's diagonal plus all
@@ -97,10 +98,7 @@ class SocialNavEnv(gymnasium.Env):
         # range plus what the fastest pedestrian walks in the window
         x0, y0, x1, y1 = s.arena
         far = np.hypot(x1 - x0, y1 - y0) + 2 * np.sqrt(2) * r.jitter + s.max_steps * s.dt * r.v_max
-        c = s.crowd
-        fastest = max(c.speed.values()) * (1 + c.speed_jitter) * c.social_force.max_speed_factor
-        if self._replay is not None:         # the replay's fastest step (and a margin for rounding)
-            fastest = self._replay.max_speed * 1.01 + 0.01
+        fastest = self.crowd.speed_bound
         seen = s.lidar.range + h * s.dt * fastest
         obs = {
             "scans": spaces.Box(0.0, s.lidar.range, (3, s.lidar.beams), np.float32),
@@ -120,17 +118,6 @@ class SocialNavEnv(gymnasium.Env):
             obs["gaits"] = spaces.Box(-reach, reach, (n, b.window, 16, 3), np.float32)
         self.observation_space = spaces.Dict(obs)
 
-    @staticmethod
-    def _build_replay(s: Scenario) -> Replay | None:
-        """The replayed span of ``crowd.replay`` (None for a synthetic crowd): the file is read here,
-        not when the scenario loads, so scenario files load where the data is absent."""
-        spec = s.crowd.replay
-        if spec is None:
-            return None
-        tracks = load_tracks(spec.file, spec.frame_step, spec.annotation_hz)
-        return Replay(tracks, spec.start_time, s.max_steps, s.dt, spec.speedup, s.observation.history,
-                      spec.window, spec.max_slots)
-
     # --- episode start -----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -144,10 +131,7 @@ class SocialNavEnv(gymnasium.Env):
         s, r = self.scenario, s.robot
         def near(centre):
             return lambda: np.asarray(centre) + rng.uniform(-r.jitter, r.jitter, 2)
-        people = ()
-        if self._replay is not None:         # start clear of the pedestrians present at state 0
-            first = self._replay.slot_xy[self._replay.history - 1]
-            people = [(p, s.crowd.radius) for p in first[np.isfinite(first[:, 0])]]
+        people = self.crowd.start_clearance()
         if r.grid:
             self.pos = self._free_point(self._cell_point(rng), r.radius, "robot.start (robot.grid)", people)
             self.goal = self._free_point(self._cell_point(rng, self._cell_of(self.pos)), r.radius, "robot.goal (robot.grid)")
@@ -157,21 +141,12 @@ class SocialNavEnv(gymnasium.Env):
         d = self.goal - self.pos
         self.heading = float(np.arctan2(d[1], d[0]) if r.heading is None else r.heading)
         self.velocity = np.zeros(2)
-        h = s.observation.history
-        if self._replay is not None:
-            self.crowd = ReplayCrowd(self._replay, s.crowd.radius, s.dt)
-            self._ped_emotion = self._draw_emotions(rng, len(self._replay))
-            self._slot_emotions()
-            self.history = self.crowd.history(h)
-        else:
-            self.crowd, self.emotion = self._spawn_crowd(rng)
-            self.comfort = COMFORT_CM[self.emotion] / 100.0
-            back = np.arange(h - 1, -1, -1)[:, None, None] * s.dt            # walked at its start velocity so far
-            self.history = self.crowd.pos[None] - back * self.crowd.vel[None]  # (history, n, 2)
+        self.crowd.reset(rng, self.pos, r.radius, self._free_point)
+        self._feel()
+        self.history = self.crowd.history(s.observation.history)
         if self.bodies is not None:     # its own stream: the world's draws stay those of a world without bodies
             self.bodies.reset(self.crowd.pos, self.crowd.vel, self.emotion,
                               np.random.default_rng(self.np_random.bit_generator.seed_seq.spawn(1)[0]))
-            self._body_occupant = self.crowd.occupant.copy() if self._replay is not None else None
         self.scans = np.repeat(self._scan()[None], 3, axis=0)
         self.steps, self.outcome = 0, None
         self._record = {"robot": [self.pos.copy()], "people": [self.crowd.pos.copy()], "comfort": [self.comfort.copy()]}
@@ -207,38 +182,11 @@ class SocialNavEnv(gymnasium.Env):
         clear = distance_to_segments(points, self._segments) >= clearance
         return ~inside_polygons(points, self.scenario.obstacles) & clear
 
-    def _spawn_crowd(self, rng: np.random.Generator):
-        c = self.scenario.crowd
-        flows = [c.flows[k % len(c.flows)] for k in range(c.n)]
-        home, away = np.array([f.start for f in flows]).reshape(-1, 4), np.array([f.goal for f in flows]).reshape(-1, 4)
-        pos = np.zeros((c.n, 2))
-        placed = [(self.pos, self.scenario.robot.radius)]
-        for k in range(c.n):                      # free of obstacles and of the bodies placed before
-            pos[k] = self._free_point(lambda: sample_in(home[k], rng)[0], c.radius,
-                                      f"pedestrian {k} (crowd.flows[{k % len(c.flows)}].start)", placed)
-            placed.append((pos[k], c.radius))
-        goal = sample_in(away, rng)
-        emotion = self._draw_emotions(rng, c.n)
-        self._pace = rng.uniform(1 - c.speed_jitter, 1 + c.speed_jitter, c.n)    # each one's own pace
-        v0 = self._speeds[emotion] * self._pace
-        to_goal = goal - pos
-        vel = v0[:, None] * to_goal / np.maximum(length(to_goal)[:, None], 1e-9)
-        crowd = Crowd(pos, vel, goal, v0, np.full(c.n, c.radius), home, away, c.social_force, rng)
-        return crowd, emotion
-
-    def _draw_emotions(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        c = self.scenario.crowd
-        probs = np.array([c.emotions[e] for e in EMOTIONS], dtype=float)
-        return rng.choice(len(EMOTIONS), size=n, p=probs / probs.sum())
-
-    def _slot_emotions(self) -> None:
-        """A replay's per-slot emotion (-1 where empty) and comfort radius (NaN where empty) from
-        the per-pedestrian emotions."""
-        occ = self.crowd.occupant
-        here = occ >= 0
-        self.emotion = np.full(len(occ), -1)
-        self.emotion[here] = self._ped_emotion[occ[here]]
-        self.comfort = np.where(here, COMFORT_CM[self.emotion] / 100.0, np.nan)
+    def _feel(self) -> None:
+        """Each slot's emotion and true comfort radius (metres; NaN where a slot is empty) from the
+        crowd's emotions."""
+        self.emotion = self.crowd.emotions
+        self.comfort = np.where(self.crowd.present, COMFORT_CM[self.emotion] / 100.0, np.nan)
 
     # --- stepping ----------------------------------------------------------------------------
     def step(self, action):
@@ -252,21 +200,15 @@ class SocialNavEnv(gymnasium.Env):
         self.pos = self.pos + [v * s.dt * math.cos(mid), v * s.dt * math.sin(mid)]
         self.heading = float((self.heading + w * s.dt + np.pi) % (2 * np.pi) - np.pi)
         self.velocity = np.array([v, w])
-        robot = (self.pos[None], [r.radius]) if s.crowd.reacts_to_robot else (np.zeros((0, 2)), [])
+        robot = (self.pos[None], [r.radius]) if self.crowd.reacts_to_robot else (np.zeros((0, 2)), [])
         self.crowd.step(s.dt, *robot, self._segments)
-        if self._replay is not None:
-            self._slot_emotions()            # occupants change as people come and go
+        self._feel()                         # a replay's occupants change as people come and go
         self._react()
-        if self._replay is not None:
-            self.history = self.crowd.history(s.observation.history)
-        else:
-            self.history = np.concatenate([self.history[1:], self.crowd.pos[None]])
+        self.history = self.crowd.history(s.observation.history)
         if self.bodies is not None:
             self.bodies.step(self.crowd.pos, s.dt, self.emotion)
-            if self._replay is not None:      # a slot's new occupant gets a body of its own
-                new = np.flatnonzero((self.crowd.occupant != self._body_occupant) & (self.crowd.occupant >= 0))
-                self.bodies.restart(new, self.crowd.pos[new], self.crowd.vel[new])
-                self._body_occupant = self.crowd.occupant.copy()
+            new = self.crowd.newcomers       # a slot's new occupant gets a body of its own
+            self.bodies.restart(new, self.crowd.pos[new], self.crowd.vel[new])
         self.scans = np.concatenate([self.scans[1:], self._scan()[None]])
         self.steps += 1
         after = math.hypot(*(self.goal - self.pos))
@@ -294,13 +236,8 @@ class SocialNavEnv(gymnasium.Env):
             self._turned = int(turns.sum())
             angry = self.np_random.random(self._turned) < rx.angry_share
             new = np.where(angry, EMOTIONS.index("angry"), EMOTIONS.index("sad"))
-            if self._replay is not None:
-                self._ped_emotion[self.crowd.occupant[turns]] = new
-                self._slot_emotions()
-            else:
-                self.emotion[turns] = new
-                self.comfort = COMFORT_CM[self.emotion] / 100.0
-                self.crowd.v0 = self._speeds[self.emotion] * self._pace
+            self.crowd.turn(turns, new)
+            self._feel()
 
     def _outcome(self, to_goal: float) -> str | None:
         s, r = self.scenario, self.scenario.robot
@@ -335,10 +272,8 @@ class SocialNavEnv(gymnasium.Env):
 
     # --- sensing -----------------------------------------------------------------------------
     def _scan(self) -> np.ndarray:
-        pos, radius = self.crowd.pos, self.crowd.radius
-        if self._replay is not None:         # empty slots are not there to hit
-            here = np.isfinite(pos[:, 0])
-            pos, radius = pos[here], radius[here]
+        here = self.crowd.present           # empty slots are not there to hit
+        pos, radius = self.crowd.pos[here], self.crowd.radius[here]
         return self.scenario.lidar.scan(self.pos, self.heading, self._segments, pos, radius)
 
     def _observe(self) -> dict:
@@ -367,18 +302,15 @@ class SocialNavEnv(gymnasium.Env):
                 "goal_xy": self.goal.copy(), "distance_to_goal": math.hypot(*(self.goal - self.pos)),
                 "people_xy": self.crowd.pos.copy(), "people_velocity": self.crowd.vel.copy(),
                 "people_history": self.history.transpose(1, 0, 2).copy(), "emotion": self.emotion.copy(),
-                "comfort_radius": self.comfort.copy(), "people_present": np.ones(len(self.crowd), bool)}
+                "comfort_radius": self.comfort.copy(), "people_present": self.crowd.present.copy()}
         if self.bodies is not None:
             info["people_gaits"] = self.bodies.frames.copy()
-        if self._replay is not None:
-            # empty slots: infinitely far (inf compares equal to itself, NaN does not, and gymnasium's
-            # determinism check compares infos), no comfort space, emotion -1
-            here = self.crowd.occupant >= 0
-            info["people_present"] = here
-            for key in ("people_xy", "people_velocity"):
-                info[key][~here] = np.inf
-            info["people_history"][~here] = np.inf
-            info["comfort_radius"][~here] = 0.0
+        # empty slots: infinitely far (inf compares equal to itself, NaN does not, and gymnasium's
+        # determinism check compares infos), no comfort space, emotion -1
+        empty = ~info["people_present"]
+        for key in ("people_xy", "people_velocity", "people_history"):
+            info[key][empty] = np.inf
+        info["comfort_radius"][empty] = 0.0
         return info
 
     def episode(self) -> metrics.Episode:
