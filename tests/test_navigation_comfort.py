@@ -26,6 +26,25 @@ def test_field_matches_the_gaussian_in_the_pedestrian_frame():
     np.testing.assert_allclose(field, want, rtol=1e-12, atol=1e-15)
 
 
+def test_the_person_frame_form_is_the_specs_rotated_gaussian():
+    # the spec: k1 dx^2 + 2 k2 dx dy + k3 dy^2 with k1 = cos^2/(2 s^2) + sin^2/(2 s_s^2),
+    # k2 = sin(2 th)/(4 s^2) - sin(2 th)/(4 s_s^2), k3 = sin^2/(2 s^2) + cos^2/(2 s_s^2)
+    rng = np.random.default_rng(1)
+    dx, dy, th = rng.uniform(-4, 4, 200), rng.uniform(-4, 4, 200), rng.uniform(-np.pi, np.pi, 200)
+    u, w = cs.person_frame(dx, dy, th)
+    sigma, side = np.where(u >= 0, 2.0, 1.0), 4.0 / 3.0
+    c, s, a, b = np.cos(th), np.sin(th), 2 * sigma ** 2, 2 * side ** 2
+    k1, k2, k3 = c ** 2 / a + s ** 2 / b, np.sin(2 * th) / (2 * a) - np.sin(2 * th) / (2 * b), s ** 2 / a + c ** 2 / b
+    np.testing.assert_allclose(cs.comfort_exponent(u, w), k1 * dx ** 2 + 2 * k2 * dx * dy + k3 * dy ** 2, rtol=1e-12)
+
+
+def test_the_drawn_outline_is_the_level_set():
+    from ewarenet.navigation.figures import comfort_outline
+    pts = comfort_outline([1.0, -2.0], 0.7, 1.1, level=0.3)
+    np.testing.assert_allclose(cs.comfort_field(pts, [[1.0, -2.0]], [0.7], [1.1])[0], 0.3, rtol=1e-9)
+    assert comfort_outline([0.0, 0.0], 0.0, 0.3, level=0.3) is None
+
+
 def test_front_is_longer_than_rear_and_sides_in_between():
     # heading +y: ahead is +y. At 1.5 m: front exp(-1.5^2/8), rear exp(-1.5^2/2), side exp(-1.5^2/(32/9))
     g = cs.comfort_field([[0, 1.5], [0, -1.5], [1.5, 0]], [[0.0, 0.0]], [np.pi / 2], [1.0])[0]

@@ -9,7 +9,9 @@ Pedestrian i is ``(x_i, y_i, theta_i, C_i)`` (``specs/models.md``, after Vega et
 
 with ``s`` the front variance where the point lies ahead of the pedestrian and the rear variance
 behind it, ``s_s`` the side variance (Vega: front 2, rear 1, side 4/3; metres). In the pedestrian's
-own frame (u along the heading, w to its left) the exponent is ``u^2 / (2 s^2) + w^2 / (2 s_s^2)``.
+own frame (u along the heading, w to its left) the exponent is ``u^2 / (2 s^2) + w^2 / (2 s_s^2)``:
+the one implementation (``person_frame``, ``comfort_exponent``, ``comfort_value``, ``contour_level``)
+that the field, the intent-aware planner's comfort cost and the policy's comfort-shaped scans share.
 
 The multiplier ``C_i = sum_j c_j w_j / sum_j w_j * v_g`` (metres), with the comfort constants
 ``c`` (happy 90.04, sad 112.71, angry 99.75, neutral 92.03 cm; Ruggiero et al. 2017) and the
@@ -83,14 +85,44 @@ def heading_from_motion(present, future=None, velocity=None, fallback=0.0, still
     return heading
 
 
-def gaussian_coefficients(theta, sigma, sigma_side):
-    """``k1, k2, k3`` of the rotated Gaussian (the spec's formulas), broadcast over their inputs."""
-    c, s = np.cos(theta), np.sin(theta)
-    a, b = 2 * sigma ** 2, 2 * sigma_side ** 2
-    k1 = c ** 2 / a + s ** 2 / b
-    k2 = np.sin(2 * theta) / (2 * a) - np.sin(2 * theta) / (2 * b)
-    k3 = s ** 2 / a + c ** 2 / b
-    return k1, k2, k3
+def comfort_sigmas(sigmas: dict | None = None) -> dict:
+    """The Gaussian's ``front`` / ``rear`` / ``side`` sigmas (metres): Vega's, where ``sigmas`` sets
+    none."""
+    return {**VEGA_SIGMAS, **(sigmas or {})}
+
+
+def gaussian_weights(sigmas: dict | None = None) -> tuple[float, float, float]:
+    """The exponent's coefficients ``1 / (2 s^2)`` for the front, rear and side sigmas: the exponent
+    is ``u^2 * front + w^2 * side`` ahead of the pedestrian (``u >= 0``), ``u^2 * rear + w^2 * side``
+    behind it."""
+    sg = comfort_sigmas(sigmas)
+    return 0.5 / sg["front"] ** 2, 0.5 / sg["rear"] ** 2, 0.5 / sg["side"] ** 2
+
+
+def person_frame(dx, dy, heading):
+    """World-frame offsets ``(dx, dy)`` from a pedestrian in its own frame: ``(u, w)``, u along its
+    ``heading``, w to its left (broadcast over their inputs)."""
+    c, s = np.cos(heading), np.sin(heading)
+    return dx * c + dy * s, dy * c - dx * s
+
+
+def comfort_exponent(u, w, sigmas: dict | None = None) -> np.ndarray:
+    """The Gaussian's exponent at person-frame points ``(u, w)``: ``u^2 / (2 s^2) + w^2 / (2 s_s^2)``,
+    ``s`` the front sigma where ``u >= 0``, the rear one behind (the spec's rotated
+    ``k1 dx^2 + 2 k2 dx dy + k3 dy^2``)."""
+    front, rear, side = gaussian_weights(sigmas)
+    return u * u * np.where(u >= 0, front, rear) + w * w * side
+
+
+def comfort_value(u, w, multipliers, sigmas: dict | None = None) -> np.ndarray:
+    """``g = C_i exp(-exponent)`` at person-frame points ``(u, w)`` (``multipliers`` C_i broadcast)."""
+    return np.asarray(multipliers, dtype=float) * np.exp(-comfort_exponent(u, w, sigmas))
+
+
+def contour_level(multipliers, threshold: float) -> np.ndarray:
+    """The exponent's value on the contour ``g = threshold``: ``ln(C_i / threshold)`` (the region
+    ``g >= threshold`` is ``exponent <= level``; empty where ``C_i <= threshold``)."""
+    return np.log(np.asarray(multipliers, dtype=float) / threshold)
 
 
 def comfort_field(points, positions, headings, multipliers, sigmas: dict | None = None) -> np.ndarray:
@@ -100,18 +132,13 @@ def comfort_field(points, positions, headings, multipliers, sigmas: dict | None 
     to ``positions.shape[:-1]`` (e.g. ``(P,)`` or ``(P, K)`` for present and predicted steps);
     ``sigmas``: ``front`` / ``rear`` / ``side`` (default Vega's). Returns ``(..., Q)``.
     """
-    sg = {**VEGA_SIGMAS, **(sigmas or {})}
     pts = np.asarray(points, dtype=float)
     pos = np.asarray(positions, dtype=float)
     lead = pos.shape[:-1]
     th = np.broadcast_to(np.asarray(headings, dtype=float), lead)[..., None]
     amp = np.broadcast_to(np.asarray(multipliers, dtype=float), lead)[..., None]
-    dx = pts[:, 0] - pos[..., 0:1]                                  # (..., Q)
-    dy = pts[:, 1] - pos[..., 1:2]
-    ahead = dx * np.cos(th) + dy * np.sin(th) >= 0                  # the front variance ahead, rear behind
-    sigma = np.where(ahead, sg["front"], sg["rear"])
-    k1, k2, k3 = gaussian_coefficients(th, sigma, sg["side"])
-    return amp * np.exp(-(k1 * dx ** 2 + 2 * k2 * dx * dy + k3 * dy ** 2))
+    u, w = person_frame(pts[:, 0] - pos[..., 0:1], pts[:, 1] - pos[..., 1:2], th)     # (..., Q)
+    return comfort_value(u, w, amp, sigmas)
 
 
 def comfort_map(points, positions, headings, multipliers, sigmas: dict | None = None) -> np.ndarray:

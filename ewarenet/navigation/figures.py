@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ewarenet.contract import CANONICAL_PARENTS
-from ewarenet.navigation.comfort import EMOTIONS, VEGA_SIGMAS, comfort_map
+from ewarenet.navigation.comfort import EMOTIONS, comfort_map, comfort_sigmas, contour_level
 from ewarenet.navigation.geometry import to_world
 from ewarenet.navigation.intent import gait_to_plane
 
@@ -36,13 +36,12 @@ def comfort_outline(position, heading: float, multiplier: float, level: float = 
     where ``multiplier <= level``."""
     if not multiplier > level:
         return None
-    sg = {**VEGA_SIGMAS, **(sigmas or {})}
-    r = np.sqrt(2 * np.log(multiplier / level))
+    sg = comfort_sigmas(sigmas)
+    r = np.sqrt(2 * contour_level(multiplier, level))      # the exponent u^2 / (2 s^2) + ... = level
     a = np.linspace(0, 2 * np.pi, n)
     u = r * np.cos(a) * np.where(np.cos(a) >= 0, sg["front"], sg["rear"])
     w = r * np.sin(a) * sg["side"]
-    c, s = np.cos(heading), np.sin(heading)
-    return np.asarray(position) + np.stack([c * u - s * w, s * u + c * w], axis=1)
+    return to_world(np.stack([u, w], axis=1), np.asarray(position, dtype=float), heading)
 
 
 def _map(ax, scenario) -> None:

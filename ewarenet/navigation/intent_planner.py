@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ewarenet.navigation.comfort import VEGA_SIGMAS
+from ewarenet.navigation.comfort import comfort_sigmas, comfort_value, person_frame
 from ewarenet.navigation.geometry import length, nearest_on_segments, to_frame
 from ewarenet.navigation.goal_field import GoalField
 from ewarenet.navigation.predictors import ConstantVelocityPredictor, Forecast, IntentPredictor
@@ -82,7 +82,7 @@ class IntentPlanner:
         self.obstacle_weight, self.obstacle_margin = obstacle_weight, obstacle_margin
         self.people_margin, self.smooth_weight = people_margin, smooth_weight
         self._person_radius = person_radius
-        self.sigmas = {**VEGA_SIGMAS, **(sigmas or {})}
+        self.sigmas = comfort_sigmas(sigmas)
         self.goal_field, self.field_resolution = bool(goal_field), float(field_resolution)
         self.last: dict = {}
 
@@ -140,16 +140,10 @@ class IntentPlanner:
             return np.full(M, np.inf), np.zeros(M)
         q = positions_at(forecast, self.times).transpose(1, 0, 2)       # (T, N, 2)
         dx, dy = p[:, :, None, 0] - q[None, :, :, 0], p[:, :, None, 1] - q[None, :, :, 1]   # (M, T, N)
-        # the Gaussian in each pedestrian's own frame (u ahead, w to its left): the spec's rotated
-        # form, k1 dx^2 + 2 k2 dx dy + k3 dy^2 = u^2 / (2 s^2) + w^2 / (2 s_side^2), cheaper here
-        th = np.asarray(forecast.heading, float)
-        c, s = np.cos(th), np.sin(th)
-        u, w = dx * c + dy * s, dy * c - dx * s
-        u2, w2 = u * u, w * w
-        clearance = np.sqrt((u2 + w2).min(axis=(1, 2))) - self.radius - self.person_radius
-        sg = self.sigmas
-        front_or_rear = np.where(u >= 0, 0.5 / sg["front"] ** 2, 0.5 / sg["rear"] ** 2)
-        g = np.asarray(forecast.C, float) * np.exp(-(u2 * front_or_rear + w2 * (0.5 / sg["side"] ** 2)))
+        # the Gaussian in each pedestrian's own frame (u ahead, w to its left, comfort.py)
+        u, w = person_frame(dx, dy, np.asarray(forecast.heading, float))
+        clearance = np.sqrt((u * u + w * w).min(axis=(1, 2))) - self.radius - self.person_radius
+        g = comfort_value(u, w, forecast.C, self.sigmas)
         per_step = g.sum(axis=2)                                        # (M, T): summed over people
         return clearance, per_step.mean(axis=1) if self.comfort_agg == "mean" else per_step.max(axis=1)
 

@@ -44,7 +44,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ewarenet.contract import gait_to_image
-from ewarenet.navigation.comfort import VEGA_SIGMAS
+from ewarenet.navigation.comfort import comfort_exponent, contour_level, gaussian_weights, person_frame
 from ewarenet.navigation.intent import gait_to_plane, plane_to_gait, resample_newest
 
 POLICIES = ("ewarenet", "crowdmove")
@@ -119,9 +119,9 @@ def contour_ranges(directions, positions, headings, C, threshold: float, sigmas:
     contour around the origin: 0 on the beams pointing towards its centre, none on the others.
 
     In the pedestrian's frame (u ahead, w left) ``g >= threshold`` is
-    ``u^2 / (2 s^2) + w^2 / (2 s_s^2) <= L``, ``L = ln(C / threshold)``, with ``s`` the front sigma
-    where ``u >= 0`` and the rear one where ``u < 0``: along a beam each half is an ellipse's
-    quadratic in the range, cut by the half-plane."""
+    ``u^2 / (2 s^2) + w^2 / (2 s_s^2) <= L``, ``L = ln(C / threshold)`` (``comfort.comfort_exponent``,
+    ``comfort.contour_level``), with ``s`` the front sigma where ``u >= 0`` and the rear one where
+    ``u < 0``: along a beam each half is an ellipse's quadratic in the range, cut by the half-plane."""
     d = np.asarray(directions, dtype=float)
     p = np.asarray(positions, dtype=float).reshape(-1, 2)
     h = np.asarray(headings, dtype=float).reshape(-1)
@@ -130,23 +130,21 @@ def contour_ranges(directions, positions, headings, C, threshold: float, sigmas:
     keep = c > threshold
     if not keep.any():
         return out
-    p, h, level = p[keep], h[keep], np.log(c[keep] / threshold)
-    sg = {**VEGA_SIGMAS, **(sigmas or {})}
-    ch, sh = np.cos(h), np.sin(h)
+    p, h, level = p[keep], h[keep], contour_level(c[keep], threshold)
     # beam origin (the robot) and direction in each pedestrian's frame: (M,) and (B, M)
-    u0, w0 = -(p[:, 0] * ch + p[:, 1] * sh), -(-p[:, 0] * sh + p[:, 1] * ch)
-    du = d[:, :1] * ch + d[:, 1:] * sh
-    dw = -d[:, :1] * sh + d[:, 1:] * ch
-    side = 2 * sg["side"] ** 2
-    inside = u0 ** 2 / (2 * np.where(u0 >= 0, sg["front"], sg["rear"]) ** 2) + w0 ** 2 / side <= level   # (M,)
+    u0, w0 = person_frame(-p[:, 0], -p[:, 1], h)
+    du, dw = person_frame(d[:, :1], d[:, 1:], h)
+    k_front, k_rear, k_side = gaussian_weights(sigmas)
+    inside = comfort_exponent(u0, w0, sigmas) <= level                       # (M,)
     first = np.full(du.shape, np.inf)
     with np.errstate(divide="ignore", invalid="ignore"):
         # where the beam is on each half: u(t) = u0 + t du >= 0 (front) or <= 0 (rear)
         t_axis = -u0 / du                                               # (B, M) the beam crosses u = 0
-        for sigma, front in ((sg["front"], True), (sg["rear"], False)):
-            a = du ** 2 / (2 * sigma ** 2) + dw ** 2 / side
-            b = 2 * (u0 * du / (2 * sigma ** 2) + w0 * dw / side)
-            c0 = u0 ** 2 / (2 * sigma ** 2) + w0 ** 2 / side - level
+        for k, front in ((k_front, True), (k_rear, False)):
+            # the half's exponent along the beam, (u0 + t du)^2 k + (w0 + t dw)^2 k_side - level
+            a = du * du * k + dw * dw * k_side
+            b = 2 * (u0 * du * k + w0 * dw * k_side)
+            c0 = u0 * u0 * k + w0 * w0 * k_side - level
             disc = b ** 2 - 4 * a * c0
             root = np.sqrt(np.maximum(disc, 0.0))
             t1, t2 = (-b - root) / (2 * a), (-b + root) / (2 * a)
