@@ -9,8 +9,9 @@ stable_baselines3.
 - ``comfort``: the paper's asymmetric Gaussian comfort spaces (errata fixed), C_i from emotion
   and view group, heading from the predicted motion;
 - ``metrics``: navigation metrics over recorded episodes (Francis et al. 2023; the paper's three);
-- ``world``: the gymnasium.Env ``ewarenet/SocialNav-v0`` (``scenario``, ``crowd``, ``lidar``,
-  ``geometry`` beneath it); scenarios are ``conf/navigation/scenario/*.yaml``;
+- ``world``: the gymnasium.Env ``ewarenet/SocialNav-v0`` (``scenario``, ``crowds``, ``lidar``,
+  ``geometry`` beneath it; ``crowds`` is the crowd interface, implemented by the social-force
+  ``crowd`` and the ``replay``); scenarios are ``conf/navigation/scenario/*.yaml``;
 - ``body``: full-body pedestrians, a gait library's walking cycles carried along the crowd's paths
   (the world's ``gaits`` observation, scenario key ``body``);
 - ``intent``: ``intent.pt`` / ``.onnx`` in the loop, batched; the constant-velocity predictor;
