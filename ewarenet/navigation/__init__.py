@@ -1,8 +1,9 @@
 """Downstream social navigation: the robot side that consumes the exported artifacts.
 
 May import numpy, gymnasium, the consumer contract (``ewarenet.contract``) and, through the
-contract's loader only, torch / onnxruntime; never the training package (models, tasks,
-datamodules, export, embedding, synthetic). ``tests/test_navigation_imports.py`` guards it. Only
+contract's loader only, torch / onnxruntime; never the training side (``ewarenet.data``,
+``models``, ``export``, ``training``). ``tests/test_navigation_imports.py`` and
+``tests/test_layout.py`` guard it. Only
 the learned policy (``policy``, imported by nothing else here) also imports torch and
 stable_baselines3.
 
