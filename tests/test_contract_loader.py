@@ -100,17 +100,22 @@ def test_load_names_the_file_and_the_input(export_dir, tmp_path):
 
 
 def test_a_pt_without_or_with_a_newer_manifest_is_refused(export_dir, tmp_path):
+    from ewarenet.contract.integrity import record       # each file pinned: what is tested is its manifest
+
     module = torch.jit.script(torch.nn.Identity())
     torch.jit.save(module, str(tmp_path / "bare.pt"))
+    record(tmp_path / "bare.pt")
     with pytest.raises(ValueError, match="bare.pt: no manifest.json inside"):
         contract.load(tmp_path / "bare.pt")
     ecn_manifest = json.loads((export_dir / "manifest.json").read_text())["ecn.pt"]
     newer = {**ecn_manifest, "manifest_format": 2}
     torch.jit.save(module, str(tmp_path / "ecn.pt"), _extra_files={"manifest.json": json.dumps(newer)})
+    record(tmp_path / "ecn.pt")
     with pytest.raises(ValueError, match="ecn.pt: manifest_format 2 is newer than this reader knows"):
         contract.load(tmp_path / "ecn.pt")
     one_output = torch.jit.script(OneOutput())      # the manifest promises emotion and view probabilities
     torch.jit.save(one_output, str(tmp_path / "ecn.pt"), _extra_files={"manifest.json": json.dumps(ecn_manifest)})
+    record(tmp_path / "ecn.pt")
     with pytest.raises(ValueError, match="ecn.pt: returned 1 outputs, its manifest lists "
                                          "\\['emotion_probs', 'view_group_probs'\\]"):
         contract.load(tmp_path / "ecn.pt")(np.zeros((1, 5, 16, 3)))

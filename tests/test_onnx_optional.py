@@ -26,7 +26,7 @@ def test_without_the_extra_only_the_pt_is_written_and_that_is_logged(tmp_path, m
                               coords="last_frame", fps=30.0, stats=stats, emotion_net=None)
         torch.manual_seed(0)
         export_emotion_net(EmotionTask(NET, {"name": "adam", "lr": 1e-3}).net, tmp_path, fps=30.0)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["ecn.pt", "forecaster.pt", "intent.pt", "manifest.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["SHA256SUMS", "ecn.pt", "forecaster.pt", "intent.pt", "manifest.json"]
     assert set(paths) == {"forecaster", "intent"}
     assert "not writing forecaster.onnx / intent.onnx: the onnx extra is not installed" in caplog.text
     assert "not writing ecn.onnx" in caplog.text

@@ -1,6 +1,7 @@
 """Loading and running an exported artifact: numpy in, numpy out.
 
-``load(path)`` reads ``ecn.pt`` / ``forecaster.pt`` / ``intent.pt`` with ``torch.jit.load`` or an
+``load(path)`` reads ``ecn.pt`` / ``forecaster.pt`` / ``intent.pt`` with ``torch.jit.load`` (only
+when its SHA-256 is pinned: a ``.pt`` runs code as it loads, ``ewarenet.contract.integrity``) or an
 ``.onnx`` with ONNX Runtime. Torch and onnxruntime are imported here, inside the functions, only
 when such a file is loaded: importing ``ewarenet.contract`` needs numpy alone.
 
@@ -24,13 +25,16 @@ comes back float32 unless the gaits were float64 (the ``.pt``'s dtype contract).
 """
 from __future__ import annotations
 
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
+from ewarenet.contract.integrity import read_sums, verify
 from ewarenet.contract.manifest import parse_manifest, require
 
 MANIFEST_KEY = "manifest.json"   # the .pt's extra file and the .onnx's metadata property
+MAX_MANIFEST_BYTES = 1 << 20     # a manifest is a few kB; a larger one is refused unread
 
 
 class Artifact:
@@ -110,22 +114,50 @@ def _fits(actual: tuple, spec: list, sizes: dict) -> bool:
     return True
 
 
-def load(path: str | Path, *, expect: dict | None = None, providers: list[str] | None = None) -> Artifact:
+def load(path: str | Path, *, expect: dict | None = None, providers: list[str] | None = None,
+         sha256: str | None = None) -> Artifact:
     """Load an artifact and validate its manifest; ``expect`` (e.g. ``{"C": 3, "T_obs": 30}``)
     fails naming the first field where the artifact does not fit its consumer. ``providers``:
-    ONNX Runtime execution providers (default: CPU)."""
+    ONNX Runtime execution providers (default: CPU).
+
+    A ``.pt`` is TorchScript, a program that runs as it loads: it is loaded only if its SHA-256 is
+    the one pinned by ``sha256`` or by the ``SHA256SUMS`` beside it (``ewarenet.contract.integrity``),
+    and only after its manifest, read from the archive without running it, is valid and fits
+    ``expect``. An ``.onnx`` is data; a hash pinned for it (``sha256``, ``SHA256SUMS``) is checked too."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no artifact at {path}")
     if path.suffix == ".pt":
-        text, run = _torchscript(path)
-    elif path.suffix == ".onnx":
-        text, run = _onnx(path, providers or ["CPUExecutionProvider"])
-    else:
+        verify(path, sha256, what="a .pt artifact")
+        manifest = parse_manifest(_torchscript_manifest(path), str(path))
+        require(manifest, str(path), **(expect or {}))
+        return Artifact(path, manifest, _torchscript(path))
+    if path.suffix != ".onnx":
         raise ValueError(f"{path}: unknown artifact type {path.suffix!r}; expected .pt (TorchScript) or .onnx")
+    if sha256 is not None or path.name in read_sums(path.parent):
+        verify(path, sha256, what="an .onnx artifact")
+    text, run = _onnx(path, providers or ["CPUExecutionProvider"])
     manifest = parse_manifest(text, str(path))
     require(manifest, str(path), **(expect or {}))
-    return Artifact(path, manifest, _checked(manifest, run) if path.suffix == ".onnx" else run)
+    return Artifact(path, manifest, _checked(manifest, run))
+
+
+def _torchscript_manifest(path: Path) -> str:
+    """The manifest a ``.pt`` carries (its extra file ``manifest.json``), read from the zip archive
+    without loading the program; at most ``MAX_MANIFEST_BYTES``."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = [n for n in z.namelist() if n.endswith("/extra/" + MANIFEST_KEY)]
+            if not names:
+                return ""
+            size = z.getinfo(names[0]).file_size
+            if size > MAX_MANIFEST_BYTES:
+                raise ValueError(f"{path}: manifest.json is {size} bytes, more than a manifest holds "
+                                 f"({MAX_MANIFEST_BYTES}); refusing to read it")
+            return z.read(names[0]).decode("utf-8")
+    except (zipfile.BadZipFile, EOFError, UnicodeDecodeError) as ex:
+        raise ValueError(f"{path}: not a readable TorchScript archive ({type(ex).__name__}: {ex}); truncated "
+                         "or another format?") from None
 
 
 def _torchscript(path: Path):
@@ -134,16 +166,17 @@ def _torchscript(path: Path):
     except ImportError:
         raise ImportError(f"{path}: a .pt artifact needs torch (pip install torch), or load its .onnx "
                           "with onnxruntime") from None
-    files = {MANIFEST_KEY: ""}
-    module = torch.jit.load(str(path), map_location="cpu", _extra_files=files).eval()
+    try:
+        module = torch.jit.load(str(path), map_location="cpu").eval()
+    except RuntimeError as ex:
+        raise ValueError(f"{path}: torch could not load this TorchScript archive ({_message(ex)})") from None
 
     def run(feed: dict[str, np.ndarray]) -> list[np.ndarray]:
         with torch.no_grad():
             out = module(**{k: torch.from_numpy(v) for k, v in feed.items()})
         return [t.numpy() for t in (out if isinstance(out, tuple) else (out,))]
 
-    text = files[MANIFEST_KEY]
-    return text.decode() if isinstance(text, bytes) else text, run
+    return run
 
 
 def _onnx(path: Path, providers: list[str]):

@@ -4,7 +4,8 @@ An artifact is ``<name>.pt``: TorchScript with its manifest embedded as the extr
 ``manifest.json``, so the file alone says what it expects and returns. The export folder's
 ``manifest.json`` indexes every artifact in it: ``{"ecn.pt": {...}, "intent.pt": {...}}``. Beside the
 forecaster's artifacts, ``gait_library.npz`` (``ewarenet.export.gait_library``) gives the navigation
-world walkers to carry; a gait file, not an artifact, so the index does not list it.
+world walkers to carry; a gait file, not an artifact, so the index does not list it. Every artifact
+written is pinned in the folder's ``SHA256SUMS`` (``ewarenet.contract.integrity``).
 """
 from __future__ import annotations
 
@@ -13,6 +14,8 @@ from pathlib import Path
 
 import torch
 from torch import nn
+
+from ewarenet.contract.integrity import record
 
 
 def save_artifact(module: nn.Module, manifest: dict, out_dir: str | Path, name: str) -> Path:
@@ -27,12 +30,14 @@ def save_artifact(module: nn.Module, manifest: dict, out_dir: str | Path, name: 
 
 
 def add_to_index(path: Path, manifest: dict) -> None:
-    """Record an artifact's manifest in its folder's ``manifest.json`` under the artifact's file name."""
+    """Record an artifact's manifest in its folder's ``manifest.json`` under the artifact's file name,
+    and pin its content in the folder's ``SHA256SUMS`` (what ``ewarenet.contract.load`` checks
+    before it loads a ``.pt``)."""
     index_path = path.parent / "manifest.json"
     index = json.loads(index_path.read_text()) if index_path.is_file() else {}
     index[path.name] = manifest
     index_path.write_text(json.dumps(index, indent=1))
-
+    record(path)
 
 
 def load_artifact(path: str | Path) -> tuple[torch.jit.ScriptModule, dict]:

@@ -32,17 +32,20 @@ from pathlib import Path
 
 import numpy as np
 
+from ewarenet.contract.integrity import newest_owned
+
 log = logging.getLogger(__name__)
 NEGATIVE = (1, 2)        # sad, angry in the canonical order (comfort.EMOTIONS)
 
 
 def latest_artifact(root: Path = Path("outputs"), name: str = "intent.pt") -> Path:
-    """The newest ``<root>/**/export/<name>`` (by modification time)."""
-    found = sorted(root.glob(f"**/export/{name}"), key=lambda p: p.stat().st_mtime) if root.is_dir() else []
-    if not found:
-        raise FileNotFoundError(f"no {root}/**/export/{name}: run `python train.py` first (the README's "
+    """The newest ``<root>/**/export/<name>`` (by modification time) among those the current user owns
+    in folders no one else can write (``integrity.newest_owned``)."""
+    found = newest_owned(root, f"**/export/{name}")
+    if found is None:
+        raise FileNotFoundError(f"no {root}/**/export/{name} of yours: run `python train.py` first (the README's "
                                 f"quickstart) or pass artifact=<run>/export/{name}")
-    return found[-1]
+    return found
 
 
 def intent_inputs(cfg: dict):

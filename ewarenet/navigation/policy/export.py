@@ -19,6 +19,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from ewarenet.contract.integrity import record, verify
+
 MANIFEST = "policy.json"
 FORMAT = 1
 
@@ -67,6 +69,7 @@ def export_policy(model, out_dir: str | Path, extra: dict | None = None) -> Path
                            "high": model.action_space.high.tolist()},
                 **(extra or {})}
     (out / MANIFEST).write_text(json.dumps(manifest, indent=2, default=str) + "\n")
+    record(path)            # pinned in SHA256SUMS: ExportedPolicy loads only the file written here
     return path
 
 
@@ -81,10 +84,11 @@ def _sample(space, n: int, rng: np.random.Generator) -> np.ndarray:
 
 
 class ExportedPolicy:
-    """``ExportedPolicy(path)``: ``policy.pt`` and its ``policy.json``; ``__call__(obs)`` takes one
-    observation dict (unbatched) or a batched one and returns the [-1, 1]^2 action(s) as numpy."""
+    """``ExportedPolicy(path, sha256=None)``: ``policy.pt`` (loaded only if its SHA-256 is the one
+    pinned by ``sha256`` or by the ``SHA256SUMS`` beside it) and its ``policy.json``; ``__call__(obs)``
+    takes one observation dict (unbatched) or a batched one and returns the [-1, 1]^2 action(s) as numpy."""
 
-    def __init__(self, path: str | Path):
+    def __init__(self, path: str | Path, sha256: str | None = None):
         self.path = Path(path)
         if not self.path.is_file():
             raise FileNotFoundError(f"no policy file {self.path}")
@@ -97,6 +101,8 @@ class ExportedPolicy:
                 raise ValueError(f"{mpath}: manifest lacks the key {key!r}")
         self.keys = self.manifest["observation_keys"]
         self.shapes = {k: tuple(self.manifest["observation"][k]["shape"]) for k in self.keys}
+        # TorchScript runs code as it loads: only the file pinned by ``sha256`` or the SHA256SUMS beside it
+        verify(self.path, sha256, what="a policy.pt")
         self.module = torch.jit.load(str(self.path), map_location="cpu").eval()
 
     def __call__(self, obs: dict) -> np.ndarray:

@@ -23,6 +23,7 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv
 
+from ewarenet.contract.integrity import newest_owned
 from ewarenet.navigation.policy.actions import to_world
 from ewarenet.navigation.policy.export import ExportedPolicy
 from ewarenet.navigation.policy.observation import ObservationConfig
@@ -34,13 +35,14 @@ log = logging.getLogger(__name__)
 
 
 def latest_policy(policy: str, outputs: str | Path = "outputs") -> Path:
-    """The newest ``<outputs>/navigation_policy/<policy>/**/export/policy.pt`` (by modification time)."""
+    """The newest ``<outputs>/navigation_policy/<policy>/**/export/policy.pt`` (by modification time)
+    among those the current user owns in folders no one else can write (``integrity.newest_owned``)."""
     root = Path(outputs) / "navigation_policy" / policy
-    found = sorted(root.glob("**/export/policy.pt"), key=lambda p: p.stat().st_mtime) if root.is_dir() else []
-    if not found:
-        raise FileNotFoundError(f"no {root}/**/export/policy.pt: run `python -m ewarenet.navigation.train_policy "
+    found = newest_owned(root, "**/export/policy.pt")
+    if found is None:
+        raise FileNotFoundError(f"no {root}/**/export/policy.pt of yours: run `python -m ewarenet.navigation.train_policy "
                                 f"policy={policy}` first or pass overrides={{ppo_{policy}:{{path:<run>/export/policy.pt}}}}")
-    return found[-1]
+    return found
 
 
 class _Feed(VecEnv):

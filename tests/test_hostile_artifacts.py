@@ -1,0 +1,162 @@
+"""A TorchScript file is a program: the robot side loads a ``.pt`` only when its SHA-256 is pinned
+(``SHA256SUMS`` beside it, written by the export, or ``sha256=``), reads and checks its manifest
+before a byte of it runs, and picks "the newest" file only among its own user's. The hostile files
+are written here: a module whose ``__setstate__`` writes a file when it is loaded."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Tuple
+
+import numpy as np
+import pytest
+import torch
+
+from ewarenet import contract
+from ewarenet.contract.integrity import SUMS, UntrustedFile, read_sums, record, sha256_file, verify
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+class Writes(torch.nn.Module):
+    """Loading it creates ``target`` (8 bytes of 'A'): code run by ``torch.jit.load``."""
+
+    def __init__(self, target: str):
+        super().__init__()
+        self.target = target
+        self.x = torch.zeros(1)
+
+    @torch.jit.export
+    def __getstate__(self) -> Tuple[str, torch.Tensor]:
+        return (self.target, self.x)
+
+    @torch.jit.export
+    def __setstate__(self, state: Tuple[str, torch.Tensor]) -> None:
+        self.target = state[0]
+        self.training = False
+        self.x = torch.from_file(state[0], True, 8).fill_(65)[:1]
+
+    def forward(self, gaits: torch.Tensor) -> Tuple[torch.Tensor, torch.Tensor]:
+        p = torch.full((gaits.size(0), 4), 0.25)
+        return p, p
+
+
+def hostile(path: Path, target: Path, manifest) -> Path:
+    torch.jit.save(torch.jit.script(Writes(str(target))), str(path),
+                   _extra_files={"manifest.json": manifest if isinstance(manifest, str) else json.dumps(manifest)})
+    return path
+
+
+@pytest.fixture()
+def export_dir(tmp_path):
+    from ewarenet.export.emotion import export_emotion_net
+    from ewarenet.models.ecn import ECNConfig, EmotionNet
+
+    torch.manual_seed(0)
+    net = EmotionNet(ECNConfig(image_size=[32, 32], channels=[4, 8, 4], padding=1, head="pooled")).eval()
+    out = tmp_path / "export"
+    export_emotion_net(net, out, fps=30.0, onnx=False)
+    return out
+
+
+def test_the_export_pins_what_it_writes(export_dir):
+    sums = read_sums(export_dir)
+    assert sums == {"ecn.pt": sha256_file(export_dir / "ecn.pt")}
+    art = contract.load(export_dir / "ecn.pt")
+    assert art(np.zeros((2, 10, 16, 3)))[0].shape == (2, 4)
+    assert verify(export_dir / "ecn.pt") == sums["ecn.pt"]
+    line = (export_dir / SUMS).read_text().splitlines()[0]                   # the format of sha256sum
+    assert line == f"{sums['ecn.pt']}  ecn.pt"
+
+
+def test_a_swapped_pt_is_refused_before_it_runs(export_dir, tmp_path):
+    manifest = json.loads((export_dir / "manifest.json").read_text())["ecn.pt"]
+    probe = tmp_path / "written_by_the_artifact"
+    hostile(export_dir / "ecn.pt", probe, manifest)              # a valid manifest, another program
+    with pytest.raises(UntrustedFile, match=r"ecn.pt: SHA-256 [0-9a-f]{64} is not the one pinned by .*SHA256SUMS"):
+        contract.load(export_dir / "ecn.pt")
+    (export_dir / SUMS).unlink()
+    with pytest.raises(UntrustedFile, match="refusing to load a .pt artifact whose SHA-256 nobody pinned: loading "
+                                            "TorchScript runs the code it holds"):
+        contract.load(export_dir / "ecn.pt")
+    with pytest.raises(UntrustedFile, match="is not the one pinned by the sha256 given"):
+        contract.load(export_dir / "ecn.pt", sha256="0" * 64)
+    with pytest.raises(UntrustedFile, match="sha256 must be 64 hexadecimal digits"):
+        contract.load(export_dir / "ecn.pt", sha256="../../etc")
+    assert not probe.exists()
+
+
+def test_a_pinned_pt_with_a_bad_manifest_is_refused_before_it_runs(export_dir, tmp_path):
+    probe = tmp_path / "written_by_the_artifact"
+    record(hostile(tmp_path / "ecn.pt", probe, {"artifact": "ecn"}))
+    with pytest.raises(ValueError, match="ecn.pt: manifest has no key .manifest_format."):
+        contract.load(tmp_path / "ecn.pt")
+    record(hostile(tmp_path / "ecn.pt", probe, "x" * (1 << 21)))          # 2 MB, compressed to little
+    with pytest.raises(ValueError, match="manifest.json is 2097152 bytes, more than a manifest holds"):
+        contract.load(tmp_path / "ecn.pt")
+    assert not probe.exists()
+    # what pinning means: the caller vouches for the file, and then it is loaded (and runs)
+    hostile(tmp_path / "ecn.pt", probe, json.loads((export_dir / "manifest.json").read_text())["ecn.pt"])
+    contract.load(tmp_path / "ecn.pt", sha256=sha256_file(tmp_path / "ecn.pt"))
+    assert probe.exists()
+
+
+def test_a_truncated_pt_names_the_file(export_dir):
+    data = (export_dir / "ecn.pt").read_bytes()
+    (export_dir / "ecn.pt").write_bytes(data[: len(data) // 2])
+    record(export_dir / "ecn.pt")
+    with pytest.raises(ValueError, match="ecn.pt: not a readable TorchScript archive"):
+        contract.load(export_dir / "ecn.pt")
+
+
+def test_a_malformed_sums_file_names_its_line(export_dir):
+    (export_dir / SUMS).write_text(f"{'a' * 64}  ecn.pt\nnot a line\n")
+    with pytest.raises(UntrustedFile, match=r"SHA256SUMS: line 2: expected '<64 hex digits>  <file name>'"):
+        contract.load(export_dir / "ecn.pt")
+    (export_dir / SUMS).write_text(f"{'a' * 64}  ../ecn.pt\n")
+    with pytest.raises(UntrustedFile, match="line 1"):
+        contract.load(export_dir / "ecn.pt")
+
+
+def test_pin_and_check_from_the_command_line(export_dir):
+    (export_dir / SUMS).unlink()
+    run = lambda *a: subprocess.run([sys.executable, "-m", "ewarenet.contract.integrity", *a, str(export_dir)],
+                                    capture_output=True, text=True, cwd=ROOT)
+    assert run("pin").returncode == 0 and "ecn.pt" in read_sums(export_dir)
+    assert run("check").returncode == 0
+    with open(export_dir / "ecn.pt", "ab") as fh:
+        fh.write(b"\0")
+    checked = run("check")
+    assert checked.returncode == 1 and "ecn.pt: FAILED" in checked.stdout
+
+
+def test_a_crafted_policy_is_refused_before_it_runs(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from ewarenet.navigation.policy.export import ExportedPolicy
+
+    probe = tmp_path / "written_by_the_policy"
+    hostile(tmp_path / "policy.pt", probe, "{}")
+    (tmp_path / "policy.json").write_text(json.dumps({"observation_keys": ["scan"], "policy": "ewarenet",
+                                                      "observation": {"scan": {"shape": [3]}}, "action": {}}))
+    with pytest.raises(UntrustedFile, match="policy.pt: refusing to load a policy.pt whose SHA-256 nobody pinned"):
+        ExportedPolicy(tmp_path / "policy.pt")
+    assert not probe.exists()
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid"), reason="file ownership is POSIX")
+def test_the_newest_file_is_picked_only_from_folders_nobody_else_writes(tmp_path):
+    pytest.importorskip("gymnasium")
+    from ewarenet.navigation.benchmark import latest_artifact
+
+    mine = tmp_path / "outputs" / "a" / "export"
+    mine.mkdir(parents=True)
+    (mine / "intent.pt").write_bytes(b"")
+    theirs = tmp_path / "outputs" / "b" / "export"
+    theirs.mkdir(parents=True)
+    (theirs / "intent.pt").write_bytes(b"")               # the newer one
+    os.chmod(theirs.parent, 0o777)                          # a folder anyone can write into
+    assert latest_artifact(tmp_path / "outputs") == mine / "intent.pt"
+    os.chmod(mine / "intent.pt", 0o666)
+    with pytest.raises(FileNotFoundError, match="intent.pt of yours"):
+        latest_artifact(tmp_path / "outputs")
