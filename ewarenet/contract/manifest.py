@@ -43,6 +43,7 @@ import json
 from collections.abc import Mapping
 
 from ewarenet.contract.layouts import CANONICAL_JOINTS, CANONICAL_PARENTS
+from ewarenet.contract.text import brief
 
 MANIFEST_FORMAT = 1
 KINDS = ("ecn", "forecaster", "intent")
@@ -84,11 +85,11 @@ def _check_keys(m: Mapping, where: str, required: Mapping, optional: Mapping, pr
             continue
         if not _fits(m[key], types):
             raise ValueError(f"{where}: manifest key {prefix + key!r} must be {_type_names(types)}, "
-                             f"got {type(m[key]).__name__} {m[key]!r:.60}")
+                             f"got {type(m[key]).__name__} {brief(m[key], 60)}")
 
 
 def _fail(where: str, key: str, what: str, value) -> None:
-    raise ValueError(f"{where}: manifest key {key!r} {what}, got {value!r:.80}")
+    raise ValueError(f"{where}: manifest key {key!r} {what}, got {brief(value, 80)}")
 
 
 def validate_manifest(m, where: str = "manifest") -> dict:

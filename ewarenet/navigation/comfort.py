@@ -34,6 +34,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ewarenet.contract.text import brief
+
 EMOTIONS = ("happy", "sad", "angry", "neutral")                  # the project's canonical order
 COMFORT_CM = np.array([90.04, 112.71, 99.75, 92.03])             # c_j, same order (Ruggiero et al. 2017)
 VIEW_GROUP_SCALE = np.array([1.0, 0.5, 0.0, 0.5])                # v_g for view groups 0..3 (ProxEmo)
@@ -66,7 +68,7 @@ def comfort_multiplier(emotion_probs, view_group) -> np.ndarray:
         g = g.argmax(axis=1)
     if g.ndim != 1 or not np.issubdtype(g.dtype, np.integer) or ((g < 0) | (g > 3)).any():
         raise ValueError("view groups must be (N,) integers 0..3 or (N, 4) probabilities, got "
-                         f"{np.asarray(view_group)!r:.80}")
+                         f"{brief(np.asarray(view_group), 80)}")
     return comfort_radius(emotion_probs) * VIEW_GROUP_SCALE[g]
 
 

@@ -31,6 +31,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ewarenet.contract.text import brief
+
 if TYPE_CHECKING:
     from ewarenet.navigation.scenario import CrowdSpec, Scenario
 
@@ -77,10 +79,10 @@ def read_crowd(path: str | Path) -> np.ndarray:
                 row = [float(c) for c in cells]
             except ValueError:
                 raise ValueError(f"{path}:{line_no}: expected 4 numbers frame,ped,x,y, "
-                                 f"got {line.strip()!r:.80}") from None
+                                 f"got {brief(line.strip(), 80)}") from None
             bad = [HEADER[i] for i, v in enumerate(row) if not math.isfinite(v)]
             if bad:
-                raise ValueError(f"{path}:{line_no}: non-finite {', '.join(bad)} in {line.strip()!r:.80}")
+                raise ValueError(f"{path}:{line_no}: non-finite {', '.join(bad)} in {brief(line.strip(), 80)}")
             rows.append(row)
     if not rows:
         raise ValueError(f"{path}: no rows after the header")

@@ -18,11 +18,13 @@ still compose them as a config group.
 from __future__ import annotations
 
 import dataclasses
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ewarenet.contract.text import brief
 from ewarenet.navigation.comfort import EMOTIONS
 from ewarenet.navigation.crowd import SocialForce
 from ewarenet.navigation.geometry import distance_to_segments, inside_polygons, polygon_segments
@@ -154,25 +156,26 @@ class Scenario:
 
 
 # --- reading ---------------------------------------------------------------------------------------
+SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")   # a scenario name: never a path
 VECTORS = {"start": 2, "goal": 2, "arena": 4, "window": 4}   # field name -> length (Flow's start/goal: 4)
 NULLABLE = ("heading", "window", "frame_step")                # fields that may be null
 
 
 def _number(value, key: str, where: str, kind=float):
     if isinstance(value, bool) or not isinstance(value, (int, float)) or (kind is int and not isinstance(value, int)):
-        raise ValueError(f"{where}: {key} must be {'an integer' if kind is int else 'a number'}, got {value!r:.60}")
+        raise ValueError(f"{where}: {key} must be {'an integer' if kind is int else 'a number'}, got {brief(value, 60)}")
     return kind(value)
 
 
 def _vector(value, n: int, key: str, where: str) -> tuple:
     if not isinstance(value, (list, tuple)) or len(value) != n:
-        raise ValueError(f"{where}: {key} must be a list of {n} numbers, got {value!r:.60}")
+        raise ValueError(f"{where}: {key} must be a list of {n} numbers, got {brief(value, 60)}")
     return tuple(_number(v, f"{key}[{i}]", where) for i, v in enumerate(value))
 
 
 def _emotion_table(value, default: dict, key: str, where: str) -> dict:
     if not isinstance(value, dict):
-        raise ValueError(f"{where}: {key} must map emotions {EMOTIONS} to numbers, got {value!r:.60}")
+        raise ValueError(f"{where}: {key} must map emotions {EMOTIONS} to numbers, got {brief(value, 60)}")
     out = dict(default)
     for name, v in value.items():
         if name not in EMOTIONS:
@@ -185,7 +188,7 @@ def _emotion_table(value, default: dict, key: str, where: str) -> dict:
 
 def _polygons(value, key: str, where: str) -> tuple:
     if not isinstance(value, (list, tuple)):
-        raise ValueError(f"{where}: {key} must be a list of polygons, got {value!r:.60}")
+        raise ValueError(f"{where}: {key} must be a list of polygons, got {brief(value, 60)}")
     polys = []
     for i, poly in enumerate(value):
         if not isinstance(poly, (list, tuple)) or len(poly) < 3:
@@ -197,7 +200,7 @@ def _polygons(value, key: str, where: str) -> tuple:
 def _build(cls, data, where: str, prefix: str = ""):
     """The dataclass ``cls`` from a mapping, every value checked; unknown keys fail by name."""
     if not isinstance(data, dict):
-        raise ValueError(f"{where}: {prefix.rstrip('.') or 'the scenario'} must be a mapping, got {data!r:.60}")
+        raise ValueError(f"{where}: {prefix.rstrip('.') or 'the scenario'} must be a mapping, got {brief(data, 60)}")
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = [k for k in data if k not in fields]
     if unknown:
@@ -213,7 +216,7 @@ def _value(cls, name: str, value, default, where: str, key: str):
         return None if value is None else _build(ReplaySpec, value, where, key + ".")
     if name == "library":
         if value is not None and (not isinstance(value, str) or not value):
-            raise ValueError(f"{where}: {key} must be a path to a .npz gait file or null, got {value!r:.60}")
+            raise ValueError(f"{where}: {key} must be a path to a .npz gait file or null, got {brief(value, 60)}")
         return value
     if value is None and name in NULLABLE and cls is not Body:    # body.window is a frame count, never null
         return None
@@ -231,11 +234,14 @@ def _value(cls, name: str, value, default, where: str, key: str):
         return _vector(value, VECTORS[name], key, where)
     if isinstance(default, bool):
         if not isinstance(value, bool):
-            raise ValueError(f"{where}: {key} must be true or false, got {value!r:.60}")
+            raise ValueError(f"{where}: {key} must be true or false, got {brief(value, 60)}")
         return value
     if isinstance(default, str):
         if not isinstance(value, str):
-            raise ValueError(f"{where}: {key} must be a string, got {value!r:.60}")
+            raise ValueError(f"{where}: {key} must be a string, got {brief(value, 60)}")
+        if key == "name" and not SAFE_NAME.fullmatch(value):      # it names the run's picture files
+            raise ValueError(f"{where}: name must be 1-64 letters, digits, '_', '-' or '.', starting with a letter "
+                             f"or digit (it names the benchmark's files), got {brief(value, 60)}")
         return value
     return _number(value, key, where, int if isinstance(default, int) else float)
 

@@ -1,0 +1,49 @@
+"""Scenario files from elsewhere: a name is never a path, and describing a bad value never expands it
+(a YAML alias bomb in a field costs nothing to refuse)."""
+import tracemalloc
+
+import pytest
+
+from ewarenet.contract.text import brief
+from ewarenet.navigation.scenario import load_scenario
+
+pytest.importorskip("yaml")
+
+
+def test_a_scenario_name_that_is_a_path_is_refused(tmp_path):
+    for name in ("../../../escaped_picture", "/tmp/x", "a/b", ".hidden", "", "x" * 65):
+        (tmp_path / "s.yaml").write_text(f"name: {name!r}\n")
+        with pytest.raises(ValueError, match="s.yaml: name must be 1-64 letters, digits"):
+            load_scenario(tmp_path / "s.yaml")
+    (tmp_path / "s.yaml").write_text("name: my_scene-2.v1\n")
+    assert load_scenario(tmp_path / "s.yaml").name == "my_scene-2.v1"
+
+
+def alias_bomb(levels: int) -> str:
+    """A scenario whose ``name`` is a list that expands to 9 ** levels strings (a few hundred bytes)."""
+    items = ["&a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
+    items += [f"&a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, levels + 1)]
+    return "name: [" + ", ".join(items) + "]\n"
+
+
+def test_an_alias_bomb_is_refused_without_expanding_it(tmp_path):
+    (tmp_path / "bomb.yaml").write_text(alias_bomb(6))      # 9^6 = 531,441 strings once expanded
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match=r"bomb.yaml: name must be a string, got \[\['lol'") as err:
+            load_scenario(tmp_path / "bomb.yaml")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(str(err.value)) < 200
+    assert peak < 20e6, f"describing the bad value took {peak / 1e6:.0f} MB"     # its full repr: ~3 GB
+
+
+def test_brief_is_bounded_and_says_where_it_cut():
+    assert brief("abc") == "'abc'"
+    assert len(brief(list(range(10 ** 6)), 40)) <= 40
+    nested = []
+    for _ in range(50):
+        nested = [nested, nested]
+    assert brief(nested).endswith("]") or brief(nested).endswith("...")
+    assert len(brief("x" * 10 ** 6, 60)) == 60 and brief("x" * 10 ** 6, 60).endswith("...")
