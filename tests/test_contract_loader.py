@@ -186,7 +186,7 @@ out["max_diff"] = float(np.abs(future - (x[:, -t_pred:] + 1)).max())
 out["no_mask_diff"] = float(np.abs(no_mask - future).max())
 out["dtype"] = [str(future.dtype), str(art(x.astype(np.float32), emotion=np.full((2, 4), 0.25))[0].dtype)]
 out["errors"] = []
-for feed in ({"mask": np.ones((2, t_obs, 16)), "emotion": np.ones((3, 4))}, {"emotion": np.full((2, 4), 0.5)}):
+for feed in ({"mask": np.ones((2, t_obs, 16), bool), "emotion": np.ones((3, 4))}, {"emotion": np.full((2, 4), 0.5)}):
     try:
         art(x, **feed)
     except ValueError as ex:

@@ -160,3 +160,31 @@ def test_the_newest_file_is_picked_only_from_folders_nobody_else_writes(tmp_path
     os.chmod(mine / "intent.pt", 0o666)
     with pytest.raises(FileNotFoundError, match="intent.pt of yours"):
         latest_artifact(tmp_path / "outputs")
+
+
+def test_inputs_are_refused_not_cast(export_dir):
+    art = contract.load(export_dir / "ecn.pt")
+    good = np.random.default_rng(0).normal(size=(2, 12, 16, 3))
+    for bad in (good.astype(np.int64), good > 0, good.astype(np.complex128), good.astype(np.float16),
+                good.astype(str)):
+        with pytest.raises(ValueError, match=f"ecn.pt: input 'gaits' must be real floating point .*got {bad.dtype}"):
+            art(bad)
+    assert art(good.astype(np.float32))[0].shape == (2, 4)
+
+
+def test_a_manifest_that_misdescribes_its_model_is_refused(export_dir, tmp_path):
+    from ewarenet.export.torchscript import load_artifact
+
+    module, manifest = load_artifact(export_dir / "ecn.pt")
+    lies = {"emotions reordered": ({"emotions": ["sad", "happy", "angry", "neutral"]}, "emotions. must be the canonical order"),
+            "emotions empty": ({"emotions": []}, "emotions. must be the canonical order"),
+            "outputs permuted": ({"outputs": manifest["outputs"][::-1]}, "outputs. of a ecn artifact must be"),
+            "gaits int8": ({"inputs": {"gaits": {**manifest["inputs"]["gaits"], "dtype": "int8"}}}, "inputs.gaits. must be one of the inputs"),
+            "2D": ({"C": 2, "inputs": {"gaits": {**manifest["inputs"]["gaits"], "shape": ["N", "T", 16, 2]}}},
+                   "the artifact does not do what its manifest says: a probe call failed")}
+    for what, (change, message) in lies.items():
+        path = tmp_path / "ecn.pt"
+        torch.jit.save(module, str(path), _extra_files={"manifest.json": json.dumps({**manifest, **change})})
+        record(path)
+        with pytest.raises(ValueError, match=message):
+            contract.load(path)

@@ -76,6 +76,7 @@ class Artifact:
         for name, value in given.items():
             if value is None:
                 continue
+            _check_dtype(self.path, name, value)
             arr = np.ascontiguousarray(value, dtype=_input_dtype(value, specs[name].get("dtype", "float32")))
             shape = specs[name].get("shape")
             if shape is not None and not _fits(arr.shape, shape, sizes):
@@ -84,6 +85,21 @@ class Artifact:
                                  f"got {list(arr.shape)}")
             feed[name] = arr
         return feed
+
+
+def _check_dtype(path: Path, name: str, value) -> None:
+    """Inputs are never cast from another kind: a mask is bool (or integers 0 / 1); gaits and emotions
+    are real floating point of at least 32 bits (an int, bool, complex, string or float16 array is
+    refused, not cast)."""
+    arr = np.asarray(value)
+    dtype = arr.dtype
+    if name == "mask":
+        if dtype != bool and not (dtype.kind in "iu" and np.isin(arr, (0, 1)).all()):
+            raise ValueError(f"{path.name}: input 'mask' must be bool (True = observed) or integers 0 / 1, got "
+                             f"{dtype}")
+    elif dtype.kind != "f" or dtype.itemsize < 4:
+        raise ValueError(f"{path.name}: input {name!r} must be real floating point (float32 or float64), got "
+                         f"{dtype}; convert it yourself if that is what you mean")
 
 
 def _input_dtype(value, spec: str) -> str:
@@ -131,7 +147,7 @@ def load(path: str | Path, *, expect: dict | None = None, providers: list[str] |
         verify(path, sha256, what="a .pt artifact")
         manifest = parse_manifest(_torchscript_manifest(path), str(path))
         require(manifest, str(path), **(expect or {}))
-        return Artifact(path, manifest, _torchscript(path))
+        return _probed(Artifact(path, manifest, _torchscript(path)))
     if path.suffix != ".onnx":
         raise ValueError(f"{path}: unknown artifact type {path.suffix!r}; expected .pt (TorchScript) or .onnx")
     if sha256 is not None or path.name in read_sums(path.parent):
@@ -139,7 +155,34 @@ def load(path: str | Path, *, expect: dict | None = None, providers: list[str] |
     text, run = _onnx(path, providers or ["CPUExecutionProvider"])
     manifest = parse_manifest(text, str(path))
     require(manifest, str(path), **(expect or {}))
-    return Artifact(path, manifest, _checked(manifest, run))
+    return _probed(Artifact(path, manifest, _checked(manifest, run)))
+
+
+def _probed(art: Artifact) -> Artifact:
+    """``art`` after one call on two still, upright gaits: it must return the outputs its manifest
+    lists, in their shapes, as float arrays, probabilities as probabilities. An artifact whose
+    manifest describes another model is refused at load, not at its first real call."""
+    m = art.manifest
+    t = m.get("T_obs") or m.get("gait_length") or 30
+    gaits = np.zeros((2, int(t), 16, m["C"]), np.float32)
+    gaits[..., 1] = np.linspace(0.0, 1.7, 16, dtype=np.float32)        # joints at distinct heights
+    inputs = {"emotion": np.full((2, 4), 0.25, np.float32)} if "emotion" in m["inputs"] else {}
+    where = f"{art.path}: the artifact does not do what its manifest says"
+    try:
+        outputs = art.predict(gaits, **inputs)
+    except ValueError as ex:
+        raise ValueError(f"{where}: a probe call failed ({ex})") from None
+    sizes = {"N": 2, "T": int(t)}
+    for spec in m["outputs"]:
+        out = outputs[spec["name"]]
+        shape = [sizes.get(d, d) if isinstance(d, str) else d for d in spec.get("shape", [])]
+        if not isinstance(out, np.ndarray) or out.dtype.kind != "f" or (shape and list(out.shape) != shape):
+            raise ValueError(f"{where}: output {spec['name']!r} came back {getattr(out, 'dtype', type(out))} "
+                             f"{list(getattr(out, 'shape', []))}, the manifest says {shape}")
+        if spec["name"].endswith("_probs") and (np.abs(out.sum(1) - 1) > 1e-3).any():
+            raise ValueError(f"{where}: output {spec['name']!r} does not hold probabilities (rows sum to "
+                             f"{out.sum(1).tolist()})")
+    return art
 
 
 def _torchscript_manifest(path: Path) -> str:

@@ -18,7 +18,9 @@ Format 1 (``MANIFEST_FORMAT``). Keys every artifact has:
 - ``outputs`` (list of dicts): in the order the artifact returns them, each with ``name`` and ``shape``.
 - ``skeleton`` (dict): ``joints`` (the canonical 16 names, in the order the input has them) and
   ``parents``; map a source skeleton onto it with ``ewarenet.contract.to_canonical``.
-- ``emotions`` (list of str): the order of the emotion probabilities (happy, sad, angry, neutral).
+- ``emotions`` (list of str): the order of the emotion probabilities, always the canonical happy, sad,
+  angry, neutral (``EMOTIONS``; another order is refused, not reinterpreted).
+- ``outputs``' names are each kind's (``OUTPUTS``), and each input's ``dtype`` one of ``INPUT_DTYPES``.
 
 ``ecn`` only: ``image_size`` (list: gait-image height, width), ``gait_length`` (int: frames a gait
 is looped or cropped to), ``center_root`` (bool: root subtracted before embedding).
@@ -47,6 +49,11 @@ from ewarenet.contract.text import brief
 
 MANIFEST_FORMAT = 1
 KINDS = ("ecn", "forecaster", "intent")
+EMOTIONS = ("happy", "sad", "angry", "neutral")       # the canonical order every artifact's probabilities use
+# each kind's outputs, in the order it returns them, and the dtypes its inputs may be fed in
+OUTPUTS = {"ecn": ("emotion_probs", "view_group_probs"), "intent": ("emotion_probs", "view_group_probs", "future"),
+           "forecaster": ("future",)}
+INPUT_DTYPES = {"gaits": {"float32", "float64"}, "mask": {"bool"}, "emotion": {"float32", "float64"}}
 COORDS = ("global", "last_frame", "root_relative")
 
 _NUMBER = (int, float)
@@ -119,12 +126,20 @@ def validate_manifest(m, where: str = "manifest") -> dict:
     if tuple(m["skeleton"]["joints"]) != CANONICAL_JOINTS or tuple(m["skeleton"]["parents"]) != CANONICAL_PARENTS:
         _fail(where, "skeleton", "must be the canonical 16 joints in order (ewarenet.contract.CANONICAL16)",
               m["skeleton"]["joints"])
-    if not all(isinstance(e, str) for e in m["emotions"]):
-        _fail(where, "emotions", "must list emotion names", m["emotions"])
+    if tuple(m["emotions"]) != EMOTIONS:
+        _fail(where, "emotions", f"must be the canonical order {list(EMOTIONS)}", m["emotions"])
     if not isinstance(m["inputs"].get("gaits"), Mapping) or not isinstance(m["inputs"]["gaits"].get("shape"), list):
         _fail(where, "inputs", "must describe 'gaits' with a 'shape'", m["inputs"])
     if not all(isinstance(o, Mapping) and isinstance(o.get("name"), str) for o in m["outputs"]) or not m["outputs"]:
         _fail(where, "outputs", "must list the outputs, each a dict with a 'name'", m["outputs"])
+    if tuple(o["name"] for o in m["outputs"]) != OUTPUTS[kind]:
+        _fail(where, "outputs", f"of a {kind} artifact must be {list(OUTPUTS[kind])}, in that order",
+              [o["name"] for o in m["outputs"]])
+    for name, spec in m["inputs"].items():
+        dtypes = {d.strip() for d in str(spec.get("dtype", "float32") if isinstance(spec, Mapping) else "").split(" or ")}
+        if not isinstance(spec, Mapping) or name not in INPUT_DTYPES or not dtypes <= INPUT_DTYPES[name]:
+            _fail(where, f"inputs.{name}", f"must be one of the inputs {list(INPUT_DTYPES)} with a dtype among "
+                  f"{sorted(INPUT_DTYPES.get(name, ()))}", spec)
     if kind != "ecn":
         _check_forecast(m, where)
     return m
