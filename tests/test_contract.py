@@ -158,6 +158,11 @@ def test_resample_matches_the_training_windows(fps_in, fps_out):
                          for j in range(16)], 1) if t > 1 else g
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-5)
         assert got.dtype == np.float32 and seen.dtype == bool
+        # float64 stays float64 (the artifacts' float64 path for world coordinates far from the origin)
+        far = g.astype(np.float64) + 1e6
+        got64 = contract.resample(far, m, fps_in, fps_out)[0]
+        assert got64.dtype == np.float64
+        np.testing.assert_allclose(got64 - 1e6, got, rtol=0, atol=1e-5)
         # observed only where every source frame it is interpolated from is observed
         pos = dst_t * fps_in
         lo, hi = np.floor(pos + 1e-9).astype(int), np.ceil(pos - 1e-9).astype(int)

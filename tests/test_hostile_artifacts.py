@@ -188,3 +188,40 @@ def test_a_manifest_that_misdescribes_its_model_is_refused(export_dir, tmp_path)
         record(path)
         with pytest.raises(ValueError, match=message):
             contract.load(path)
+
+
+def test_the_emotion_model_refuses_coordinates_that_hold_no_pose(export_dir):
+    art = contract.load(export_dir / "ecn.pt")
+    gait = np.random.default_rng(1).normal(scale=0.3, size=(1, 20, 16, 3))
+    for far, dtype in ((1e6, np.float32), (1e20, np.float64)):
+        with pytest.raises(ValueError, match="ecn.pt: the gaits reach .* resolves coordinates only to"):
+            art((gait + far).astype(dtype))
+    near = art(gait.astype(np.float32))[0]
+    np.testing.assert_allclose(art(gait + 1e6)[0], near, atol=1e-5)      # float64 far away: the same emotion
+
+
+class Returns(torch.nn.Module):
+    def __init__(self, value: float):
+        super().__init__()
+        self.value = value
+
+    def forward(self, scan: torch.Tensor) -> torch.Tensor:
+        return torch.full((scan.size(0), 2), self.value)
+
+
+def test_a_policy_action_outside_its_space_is_an_error_not_a_clipped_action(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from ewarenet.navigation.policy.export import ExportedPolicy
+
+    (tmp_path / "policy.json").write_text(json.dumps({
+        "observation_keys": ["scan"], "policy": "crowdmove", "observation": {"scan": {"shape": [3]}},
+        "action": {"shape": [2], "low": [-1.0, -1.0], "high": [1.0, 1.0]}}))
+    for value in (float("nan"), 2.0, 0.5):
+        torch.jit.save(torch.jit.script(Returns(value)), str(tmp_path / "policy.pt"))
+        record(tmp_path / "policy.pt")
+        policy = ExportedPolicy(tmp_path / "policy.pt")
+        if value == 0.5:
+            np.testing.assert_array_equal(policy({"scan": np.zeros(3)}), [0.5, 0.5])
+            continue
+        with pytest.raises(ValueError, match="policy.pt: the policy returned .* not a finite action of shape"):
+            policy({"scan": np.zeros(3)})

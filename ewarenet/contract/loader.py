@@ -54,6 +54,11 @@ class Artifact:
 
     def predict(self, gaits, **inputs) -> dict[str, np.ndarray]:
         feed = self._feed({"gaits": gaits, **inputs})
+        if self.manifest["artifact"] == "ecn":       # both formats: ecn.pt's own checks do not cover this
+            try:
+                check_emotion_precision(feed["gaits"])
+            except RuntimeError as ex:
+                raise ValueError(f"{self.path.name}: {ex}") from None
         try:
             outputs = self._run(feed)
         except Exception as ex:     # the artifact's own input checks, stated in the consumer's terms
@@ -153,6 +158,9 @@ def load(path: str | Path, *, expect: dict | None = None, providers: list[str] |
     if sha256 is not None or path.name in read_sums(path.parent):
         verify(path, sha256, what="an .onnx artifact")
     text, run = _onnx(path, providers or ["CPUExecutionProvider"])
+    if len(text) > MAX_MANIFEST_BYTES:
+        raise ValueError(f"{path}: its manifest.json is {len(text)} characters, more than a manifest holds "
+                         f"({MAX_MANIFEST_BYTES}); refusing it")
     manifest = parse_manifest(text, str(path))
     require(manifest, str(path), **(expect or {}))
     return _probed(Artifact(path, manifest, _checked(manifest, run)))
@@ -304,6 +312,21 @@ def check_inputs(manifest: dict, feed: dict[str, np.ndarray]) -> dict[str, np.nd
         if not np.isfinite(e).all() or (e < 0).any() or (np.abs(e.sum(1) - 1.0) > 1e-3).any():
             raise RuntimeError("emotion must hold probabilities: finite, >= 0, each row summing to 1")
     return feed
+
+
+def check_emotion_precision(g: np.ndarray) -> None:
+    """An emotion model sees each gait relative to its first root (it is blind to a constant shift),
+    so what matters is the gait's own extent: coordinates whose float spacing is coarser than 1 % of
+    the extent of the gait (the largest over the batch, and at least 1e-6 of a unit) hold no pose
+    (float32 at 10^6 m, a coordinate of 1e20) and are an error, not finite garbage."""
+    if not np.isfinite(g).all():
+        return                      # named by the artifact's own NaN check
+    extent = float(np.max(g.max(axis=(1, 2)) - g.min(axis=(1, 2)), initial=0.0))
+    step = _spacing(g)
+    if step > 0.01 * max(extent, 1e-6):
+        raise RuntimeError(f"the gaits reach |x| = {float(np.abs(g).max())}, where {g.dtype} resolves coordinates "
+                           f"only to {step}, more than 1 % of the gaits' extent ({extent}): pass float64 or subtract "
+                           "a local origin first")
 
 
 def check_outputs(manifest: dict, gaits: np.ndarray, outputs: list[np.ndarray]) -> None:

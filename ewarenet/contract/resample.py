@@ -13,7 +13,8 @@ import numpy as np
 def resample(gait: np.ndarray, mask: np.ndarray | None, src_fps: float, dst_fps: float
              ) -> tuple[np.ndarray, np.ndarray]:
     """``(..., T, J, C)`` gaits at ``src_fps`` (+ mask ``(..., T, J)``, None: all observed) ->
-    the same span at ``dst_fps``: float32 gaits and a bool mask, frame 0 kept.
+    the same span at ``dst_fps``: gaits in float64 when given float64 (world coordinates stay exact,
+    as the artifacts' float64 path needs), else float32, and a bool mask; frame 0 kept.
 
     Linear interpolation in time; a resampled joint is observed only where both source frames it
     is interpolated from are (the one source frame where they coincide). The last frame is the
@@ -29,8 +30,9 @@ def resample(gait: np.ndarray, mask: np.ndarray | None, src_fps: float, dst_fps:
     if m.shape != g.shape[:-1]:
         raise ValueError(f"mask must have shape {g.shape[:-1]} (gaits without C), got {m.shape}")
     t = g.shape[-3]
+    dtype = np.float64 if g.dtype == np.float64 else np.float32
     if abs(src_fps - dst_fps) < 1e-9 or t < 2:
-        return g.astype(np.float32), m.copy()
+        return g.astype(dtype), m.copy()
     n = int(np.floor((t - 1) / src_fps * dst_fps + 1e-9)) + 1
     src = np.arange(n) * (src_fps / dst_fps)                  # resampled frames in source frames
     i0 = np.minimum(np.floor(src).astype(int), t - 1)
@@ -39,4 +41,4 @@ def resample(gait: np.ndarray, mask: np.ndarray | None, src_fps: float, dst_fps:
     out = (1 - w) * g[..., i0, :, :] + w * g[..., i1, :, :]
     exact = np.isclose(w[:, 0, 0], 0.0)[:, None]
     seen = np.where(exact, m[..., i0, :], m[..., i0, :] & m[..., i1, :])
-    return out.astype(np.float32), seen
+    return out.astype(dtype), seen

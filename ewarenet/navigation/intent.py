@@ -149,7 +149,7 @@ def resample_newest(gaits, mask, fps: float, model_fps: float):
     ``resample`` keeps frame 0, and the newest pose is the one a prediction starts from); ``mask``
     may be None."""
     g, m = resample(np.asarray(gaits)[:, ::-1], None if mask is None else np.asarray(mask)[:, ::-1], fps, model_fps)
-    return g[:, ::-1], None if m is None else m[:, ::-1]
+    return g[:, ::-1].astype(np.float32), None if m is None else m[:, ::-1]       # the world's gaits: float32
 
 
 def window_velocity(windows, dt: float) -> np.ndarray:

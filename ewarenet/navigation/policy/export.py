@@ -121,4 +121,10 @@ class ExportedPolicy:
             tensors.append(torch.from_numpy(np.ascontiguousarray(a)))
         with torch.no_grad():
             action = self.module(*tensors).numpy()
+        low, high = (np.asarray(self.manifest["action"].get(k, v), float) for k, v in (("low", -1.0), ("high", 1.0)))
+        if action.shape[1:] != tuple(self.manifest["action"].get("shape", action.shape[1:])) or \
+                not np.isfinite(action).all() or (action < low).any() or (action > high).any():
+            raise ValueError(f"{self.path}: the policy returned {action.tolist()[:4]}, not a finite action of shape "
+                             f"{self.manifest['action'].get('shape')} in [{low.tolist()}, {high.tolist()}] "
+                             "(its policy.json's action space); refusing to act on it")
         return action[0] if single else action
