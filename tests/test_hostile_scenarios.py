@@ -47,3 +47,30 @@ def test_brief_is_bounded_and_says_where_it_cut():
         nested = [nested, nested]
     assert brief(nested).endswith("]") or brief(nested).endswith("...")
     assert len(brief("x" * 10 ** 6, 60)) == 60 and brief("x" * 10 ** 6, 60).endswith("...")
+
+
+@pytest.mark.parametrize("text,message", [
+    ("robot: {heading: .nan}", "robot.heading must be a finite number, got nan"),
+    ("obstacle_jitter: .nan", "obstacle_jitter must be a finite number"),
+    ("reaction: {rate: .nan}", "reaction.rate must be a finite number"),
+    ("reward: {goal_weight: .inf}", "reward.goal_weight must be a finite number"),
+    ("dt: .inf", "dt must be a finite number"),
+    ("max_steps: 1.0e9", r"max_steps must be a number, got the text '1.0e9' \(YAML reads an exponent"),
+    ("max_steps: 1000000000", "max_steps 1000000000 is more than 36000"),
+    ("arena: [0, 0, 0, 0]", r"arena must be \[x0, y0, x1, y1\] with x0 < x1 and y0 < y1"),
+    ("robot: {radius: 1.0e+9}", "robot.radius 1000000000.0 does not fit in the arena"),
+    ("robot: {start: [9.5, 0], goal: [0, 0], jitter: 1.0}", r"robot.start \[9.5, 0.0\] lies outside the arena .* "
+                                                             "once jittered by up to robot.jitter = 1.0 m"),
+    ("dt: 0.1\ndt: 0.2", "not valid YAML .*key 'dt' appears twice"),
+])
+def test_a_scenario_that_would_pass_as_success_or_hang_is_refused(tmp_path, text, message):
+    (tmp_path / "bad.yaml").write_text("name: bad\narena: [-10, -10, 10, 10]\n" + text + "\n"
+                                       if not text.startswith("arena") else "name: bad\n" + text + "\n")
+    with pytest.raises(ValueError, match="bad.yaml.*" + message):
+        load_scenario(tmp_path / "bad.yaml")
+
+
+def test_a_scenario_file_that_is_not_utf8_names_the_file(tmp_path):
+    (tmp_path / "latin.yaml").write_bytes("name: caf\xe9\n".encode("latin-1"))
+    with pytest.raises(ValueError, match="latin.yaml: not valid YAML"):
+        load_scenario(tmp_path / "latin.yaml")

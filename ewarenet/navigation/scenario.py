@@ -18,6 +18,7 @@ still compose them as a config group.
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -156,14 +157,20 @@ class Scenario:
 
 
 # --- reading ---------------------------------------------------------------------------------------
+_NUMBERLIKE = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
 SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")   # a scenario name: never a path
 VECTORS = {"start": 2, "goal": 2, "arena": 4, "window": 4}   # field name -> length (Flow's start/goal: 4)
 NULLABLE = ("heading", "window", "frame_step")                # fields that may be null
 
 
 def _number(value, key: str, where: str, kind=float):
+    if isinstance(value, str) and _NUMBERLIKE.fullmatch(value.strip()):
+        raise ValueError(f"{where}: {key} must be a number, got the text {brief(value, 40)} (YAML reads an exponent "
+                         "without a sign as text: write 1.0e+9)")
     if isinstance(value, bool) or not isinstance(value, (int, float)) or (kind is int and not isinstance(value, int)):
         raise ValueError(f"{where}: {key} must be {'an integer' if kind is int else 'a number'}, got {brief(value, 60)}")
+    if not math.isfinite(value):
+        raise ValueError(f"{where}: {key} must be a finite number, got {value!r}")
     return kind(value)
 
 
@@ -270,14 +277,37 @@ def load_scenario(name_or_path: str | Path = "open_space", **overrides) -> Scena
     path = scenario_path(name_or_path)
     where = str(path) + (" (with overrides)" if overrides else "")
     try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as ex:
-        raise ValueError(f"{path}: not valid YAML ({ex})") from None
+        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_unique_keys_loader(yaml)) or {}
+    except (yaml.YAMLError, UnicodeDecodeError) as ex:
+        raise ValueError(f"{path}: not valid YAML ({' '.join(str(ex).split())[:300]})") from None
     if not isinstance(data, dict):
         raise ValueError(f"{path}: a scenario must be a mapping of keys, got {type(data).__name__}")
     scenario = _build(Scenario, _merge(data, overrides), where)
     check_scenario(scenario, where)
     return scenario
+
+
+def _unique_keys_loader(yaml):
+    """PyYAML's safe loader, refusing a mapping that names a key twice (instead of keeping the last)."""
+    class UniqueKeys(yaml.SafeLoader):
+        pass
+
+    def mapping(loader, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(None, None, f"key {brief(key, 40)} appears twice",
+                                                        key_node.start_mark)
+            seen.add(key)
+        return yaml.SafeLoader.construct_mapping(loader, node, deep)
+
+    UniqueKeys.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, mapping)
+    return UniqueKeys
+
+
+# the most a scenario may ask of the benchmark: an hour of 10 Hz control per episode
+MAX_STEPS = 36_000
 
 
 def check_scenario(s: Scenario, where: str) -> None:
@@ -304,9 +334,18 @@ def check_scenario(s: Scenario, where: str) -> None:
     if not sum(s.crowd.emotions.values()) > 0:
         raise ValueError(f"{where}: crowd.emotions must give some emotion a positive probability")
     x0, y0, x1, y1 = s.arena
+    if not (x1 > x0 and y1 > y0):
+        raise ValueError(f"{where}: arena must be [x0, y0, x1, y1] with x0 < x1 and y0 < y1, got {list(s.arena)}")
+    if not 2 * s.robot.radius < min(x1 - x0, y1 - y0):
+        raise ValueError(f"{where}: robot.radius {s.robot.radius} does not fit in the arena {list(s.arena)}")
+    if s.max_steps > MAX_STEPS:
+        raise ValueError(f"{where}: max_steps {s.max_steps} is more than {MAX_STEPS} (an hour at 10 Hz); the "
+                         "benchmark runs every episode to its end")
+    j = s.robot.jitter
     for key, point in (("robot.start", s.robot.start), ("robot.goal", s.robot.goal)):
-        if not (x0 <= point[0] <= x1 and y0 <= point[1] <= y1):
-            raise ValueError(f"{where}: {key} {list(point)} lies outside the arena {list(s.arena)}")
+        if not (x0 <= point[0] - j and point[0] + j <= x1 and y0 <= point[1] - j and point[1] + j <= y1):
+            raise ValueError(f"{where}: {key} {list(point)} lies outside the arena {list(s.arena)}"
+                             + (f" once jittered by up to robot.jitter = {j} m" if j else ""))
         _check_free(s, point, s.robot.radius, key, where)
     for i, flow in enumerate(s.crowd.flows):
         for name in ("start", "goal"):
