@@ -74,3 +74,32 @@ def test_a_scenario_file_that_is_not_utf8_names_the_file(tmp_path):
     (tmp_path / "latin.yaml").write_bytes("name: caf\xe9\n".encode("latin-1"))
     with pytest.raises(ValueError, match="latin.yaml: not valid YAML"):
         load_scenario(tmp_path / "latin.yaml")
+
+
+def _bench_cfg(**over):
+    return {"scenarios": ["empty"], "methods": ["go_to_goal"], "episodes": 1, "seed": 0, "workers": 1, "threads": 1,
+            "pictures": False, "outputs": "outputs", "body_fps": 30.0, "window": None, **over}
+
+
+def test_two_scenarios_of_one_name_are_refused_not_merged(tmp_path):
+    pytest.importorskip("gymnasium")
+    from ewarenet.navigation.benchmark import run
+    from ewarenet.navigation.scenario import scenario_path
+
+    copy = tmp_path / "copy.yaml"
+    copy.write_text(scenario_path("crossing").read_text())          # another file, named crossing too
+    with pytest.raises(ValueError, match=r"scenarios: .*copy.yaml and crossing are both named 'crossing'"):
+        run(_bench_cfg(scenarios=["crossing", str(copy)]), tmp_path / "run")
+    assert not (tmp_path / "run" / "episodes.csv").exists()
+
+
+@pytest.mark.parametrize("over,message", [({"episodes": 0}, "episodes must be a positive integer"),
+                                          ({"workers": 0}, "workers must be a positive integer"),
+                                          ({"scenarios": []}, "scenarios must name at least one"),
+                                          ({"methods": ["go_to_goal", "go_to_goal"]}, r"methods names \['go_to_goal'\]")])
+def test_benchmark_keys_that_would_score_nothing_are_refused(tmp_path, over, message):
+    pytest.importorskip("gymnasium")
+    from ewarenet.navigation.benchmark import run
+
+    with pytest.raises(ValueError, match="benchmark: " + message):
+        run(_bench_cfg(**over), tmp_path / "run")

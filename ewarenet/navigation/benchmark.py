@@ -118,6 +118,22 @@ def _snapshot(planner, obs: dict, info: dict) -> dict:
 
 
 # --- the whole table ------------------------------------------------------------------------------
+def check_run_config(cfg: dict) -> None:
+    """The benchmark's own keys: at least one episode, scenario and method, each named once; a
+    positive number of workers and threads."""
+    for key in ("episodes", "workers", "threads"):
+        value = cfg.get(key)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"benchmark: {key} must be a positive integer, got {value!r}")
+    for key in ("scenarios", "methods"):
+        names = list(cfg.get(key) or [])
+        if not names:
+            raise ValueError(f"benchmark: {key} must name at least one")
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ValueError(f"benchmark: {key} names {twice} more than once")
+
+
 def run(cfg: dict, out_dir: Path) -> dict:
     """Run the benchmark ``cfg`` (plain values: the composed Hydra config as a dict) into ``out_dir``."""
     from ewarenet.navigation import figures, table
@@ -125,6 +141,7 @@ def run(cfg: dict, out_dir: Path) -> dict:
     from ewarenet.navigation.scenario import load_scenario
 
     t0 = time.time()
+    check_run_config(cfg)
     out_dir.mkdir(parents=True, exist_ok=True)
     specs = {m: load_method(m, (cfg.get("overrides") or {}).get(m)) for m in cfg["methods"]}
     wants_intent = any(needs_intent(s) for s in specs.values())
@@ -141,6 +158,10 @@ def run(cfg: dict, out_dir: Path) -> dict:
     jobs, skipped, scenarios = [], [], {}
     for sc in cfg["scenarios"]:
         scenario = scenarios[sc] = load_scenario(sc, **world)   # a bad scenario fails before any work
+        same = [other for other in cfg["scenarios"][:cfg["scenarios"].index(sc)] if scenarios[other].name == scenario.name]
+        if same:                        # one name, one table row: two scenarios would merge into it
+            raise ValueError(f"scenarios: {sc} and {same[0]} are both named {scenario.name!r}; their episodes would "
+                             "merge into one table row. Give each scenario file its own name")
         missing = _missing_crowd(scenario)
         if missing:                     # the replays' data are not in the repository
             if cfg.get("missing_crowds", "skip") != "skip":
