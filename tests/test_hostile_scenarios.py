@@ -103,3 +103,37 @@ def test_benchmark_keys_that_would_score_nothing_are_refused(tmp_path, over, mes
 
     with pytest.raises(ValueError, match="benchmark: " + message):
         run(_bench_cfg(**over), tmp_path / "run")
+
+
+def crowd_csv(path, rows, header="frame,ped,x,y"):
+    path.write_text(header + "\n" + "\n".join(",".join(str(v) for v in r) for r in rows) + "\n")
+    return path
+
+
+def test_a_crowd_file_from_elsewhere_names_what_is_wrong(tmp_path):
+    from ewarenet.navigation.replay import load_tracks, read_crowd
+
+    (tmp_path / "latin.csv").write_bytes("frame,ped,x,y\n0,1,0.5,1\n10,1,0.9,1 \xe9\n".encode("latin-1"))
+    with pytest.raises(ValueError, match="latin.csv: not UTF-8 text"):
+        read_crowd(tmp_path / "latin.csv")
+    crowd_csv(tmp_path / "far.csv", [(0, 1, 0.0, 0.0), (10, 1, 1e300, 0.0)])
+    with pytest.raises(ValueError, match=r"far.csv:3: coordinate beyond 100000 m"):
+        read_crowd(tmp_path / "far.csv")
+    crowd_csv(tmp_path / "fast.csv", [(0, 1, 0.0, 0.0), (10, 1, 50.0, 0.0), (0, 2, 0.0, 1.0), (10, 2, 0.5, 1.0)])
+    with pytest.raises(ValueError, match=r"fast.csv: pedestrian 1 moves 125 m/s between frames 0 and 10"):
+        load_tracks(tmp_path / "fast.csv")
+
+
+def test_a_replay_with_nobody_in_its_span_is_refused_not_scored(tmp_path):
+    pytest.importorskip("gymnasium")
+    from ewarenet.navigation.world import SocialNavEnv
+
+    crowd_csv(tmp_path / "few.csv", [(f, 1, 0.1 * f / 10, 2.0) for f in range(0, 200, 10)])
+    for start in (0.0, 1000.0):
+        (tmp_path / "s.yaml").write_text(f"name: s\ncrowd:\n  replay: {{file: {tmp_path / 'few.csv'}, "
+                                         f"start_time: {start}}}\n")
+        if start == 0.0:
+            SocialNavEnv(str(tmp_path / "s.yaml"))              # someone walks in this span
+            continue
+        with pytest.raises(ValueError, match=r"s: crowd.replay of .*few.csv holds no pedestrian from t = 999"):
+            SocialNavEnv(str(tmp_path / "s.yaml"))

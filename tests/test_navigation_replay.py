@@ -217,13 +217,11 @@ def test_start_time_speedup_and_the_crop_window(tmp_path):
     assert len(crop) == 1 and crop.slots == 1 and crop.tracks[0].ped == 2
 
 
-def test_a_replay_with_nobody_in_the_window_keeps_one_empty_slot(tmp_path):
-    env = replay_env(write(tmp_path, TINY), crowd={"replay": {"file": str(tmp_path / "tiny.csv"),
-                                                             "window": [20, 20, 30, 30]}})
-    obs, info = env.reset(seed=0)
-    assert env.slots == 1 and info["people_present"].tolist() == [False] and info["emotion"].tolist() == [-1]
-    obs, reward, *_ = env.step([0.5, 0.0])
-    assert obs["pedestrians_visible"].tolist() == [0] and np.isfinite(reward)
+def test_a_replay_with_nobody_in_the_window_is_refused_not_scored(tmp_path):
+    # an empty replayed world would score every method a success (the hardening issue)
+    with pytest.raises(ValueError, match=r"holds no pedestrian from t = .* inside window \[20.0, 20.0, 30.0, 30.0\]"):
+        replay_env(write(tmp_path, TINY), crowd={"replay": {"file": str(tmp_path / "tiny.csv"),
+                                                           "window": [20, 20, 30, 30]}})
 
 
 def test_a_whole_replayed_episode_stays_inside_the_observation_space():

@@ -65,28 +65,44 @@ def read_crowd(path: str | Path) -> np.ndarray:
     if not path.is_file():
         raise FileNotFoundError(f"no crowd file at {path}")
     rows = []
-    with path.open() as f:
-        header = f.readline().strip().split(",")
-        if [h.strip() for h in header] != HEADER:
-            raise ValueError(f"{path}:1: the header must be {','.join(HEADER)}, got {','.join(header)!r}")
-        for line_no, line in enumerate(f, start=2):
-            if not line.strip():
-                continue
-            cells = line.strip().split(",")
-            try:
-                if len(cells) != 4:
-                    raise ValueError
-                row = [float(c) for c in cells]
-            except ValueError:
-                raise ValueError(f"{path}:{line_no}: expected 4 numbers frame,ped,x,y, "
-                                 f"got {brief(line.strip(), 80)}") from None
-            bad = [HEADER[i] for i, v in enumerate(row) if not math.isfinite(v)]
-            if bad:
-                raise ValueError(f"{path}:{line_no}: non-finite {', '.join(bad)} in {brief(line.strip(), 80)}")
-            rows.append(row)
+    line_no = 1
+    try:
+        with path.open(encoding="utf-8") as f:
+            header = f.readline().strip().split(",")
+            if [h.strip() for h in header] != HEADER:
+                raise ValueError(f"{path}:1: the header must be {','.join(HEADER)}, got {brief(','.join(header), 80)}")
+            for line_no, line in enumerate(f, start=2):
+                rows.append(_row(path, line_no, line))
+    except UnicodeDecodeError as ex:
+        raise ValueError(f"{path}: not UTF-8 text (near line {line_no + 1}: {ex.reason}); a crowd file is a UTF-8 "
+                         "(or ASCII) CSV") from None
+    rows = [r for r in rows if r is not None]
     if not rows:
         raise ValueError(f"{path}: no rows after the header")
     return np.array(rows)
+
+
+MAX_COORDINATE = 1e5          # m: a crowd file describes a place, not a planet
+MAX_SPEED = 15.0              # m/s between two annotations: faster than any pedestrian runs
+
+
+def _row(path: Path, line_no: int, line: str) -> list[float] | None:
+    """One data line as ``[frame, ped, x, y]`` (None for a blank line); a ValueError names the line."""
+    if not line.strip():
+        return None
+    cells = line.strip().split(",")
+    try:
+        if len(cells) != 4:
+            raise ValueError
+        row = [float(c) for c in cells]
+    except ValueError:
+        raise ValueError(f"{path}:{line_no}: expected 4 numbers frame,ped,x,y, got {brief(line.strip(), 80)}") from None
+    bad = [HEADER[i] for i, v in enumerate(row) if not math.isfinite(v)]
+    if bad:
+        raise ValueError(f"{path}:{line_no}: non-finite {', '.join(bad)} in {brief(line.strip(), 80)}")
+    if max(abs(row[2]), abs(row[3])) > MAX_COORDINATE:
+        raise ValueError(f"{path}:{line_no}: coordinate beyond {MAX_COORDINATE:g} m in {brief(line.strip(), 80)}")
+    return row
 
 
 @dataclass
@@ -105,19 +121,28 @@ class Track:
 
 
 def tracks(rows: np.ndarray, where: str, frame_step: float | None = None, annotation_hz: float = 2.5) -> list[Track]:
-    """Group ``read_crowd`` rows by pedestrian (ordered by id); times from the frame numbers."""
+    """Group ``read_crowd`` rows by pedestrian (ordered by id); times from the frame numbers. A
+    pedestrian with two rows for one frame, or moving faster than ``MAX_SPEED`` between two
+    annotations, fails naming it."""
     frames = np.unique(rows[:, 0])
     if frame_step is None:
         steps = np.diff(frames)
         frame_step = float(steps.min()) if len(steps) else 1.0
+    ordered = rows[np.lexsort((rows[:, 0], rows[:, 1]))]           # by pedestrian, then frame: one sort
+    starts = np.flatnonzero(np.r_[True, np.diff(ordered[:, 1]) != 0])
     out = []
-    for ped in np.unique(rows[:, 1]):
-        r = rows[rows[:, 1] == ped]
-        r = r[np.argsort(r[:, 0], kind="stable")]
+    for r in np.split(ordered, starts[1:]):
+        ped = r[0, 1]
         twice = np.flatnonzero(np.diff(r[:, 0]) == 0)
         if len(twice):
             raise ValueError(f"{where}: pedestrian {ped:g} has two rows for frame {r[twice[0], 0]:g}")
-        out.append(Track(int(ped), r[:, 0] / frame_step / annotation_hz, r[:, 2:4].copy()))
+        t = r[:, 0] / frame_step / annotation_hz
+        speed = np.linalg.norm(np.diff(r[:, 2:4], axis=0), axis=1) / np.diff(t) if len(r) > 1 else np.zeros(0)
+        if len(speed) and speed.max() > MAX_SPEED:
+            k = int(speed.argmax())
+            raise ValueError(f"{where}: pedestrian {ped:g} moves {speed[k]:.3g} m/s between frames {r[k, 0]:g} and "
+                             f"{r[k + 1, 0]:g} (more than {MAX_SPEED:g} m/s: not a walk; check the units or the ids)")
+        out.append(Track(int(ped), t, r[:, 2:4].copy()))
     return out
 
 
@@ -241,6 +266,11 @@ class ReplayCrowd:
         tracks = load_tracks(spec.file, spec.frame_step, spec.annotation_hz)
         replay = Replay(tracks, spec.start_time, s.max_steps, s.dt, spec.speedup, s.observation.history,
                         spec.window, spec.max_slots)
+        if not len(replay):             # an empty world would score every method a success
+            span = replay.times[[0, -1]]
+            raise ValueError(f"{s.name}: crowd.replay of {spec.file} holds no pedestrian from t = {span[0]:g} to "
+                             f"{span[1]:g} s" + (f" inside window {list(spec.window)}" if spec.window else "")
+                             + " (check start_time, frame_step and window)")
         return cls(replay, s.crowd.radius, s.dt, s.crowd)
 
     def __len__(self) -> int:
