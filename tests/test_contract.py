@@ -246,7 +246,7 @@ def test_every_missing_or_mistyped_key_is_named_with_the_file():
     ("coords", "pelvis", "'coords' must be one of global, last_frame, root_relative"),
     ("T_obs", 0, "'T_obs' must be at least 1 frame"),
     ("fps", None, "'fps' must be int or float, got NoneType"),
-    ("fps", -25.0, "'fps' must be positive"),
+    ("fps", -25.0, "'fps' must be a positive, finite frame rate"),
     ("C", 4, "'C' must be 3 \\(x, y, z\\) or 2"),
     ("config_hash", 12, "'config_hash' must be str"),
     ("skeleton", {"joints": list(reversed(skeleton.JOINTS)), "parents": list(skeleton.PARENTS)},

@@ -225,3 +225,55 @@ def test_a_policy_action_outside_its_space_is_an_error_not_a_clipped_action(tmp_
             continue
         with pytest.raises(ValueError, match="policy.pt: the policy returned .* not a finite action of shape"):
             policy({"scan": np.zeros(3)})
+
+
+def test_manifests_that_are_broken_name_the_file_and_field(tmp_path):
+    from tests.test_contract import real_manifests
+
+    intent = real_manifests()["intent C=3 last_frame ecn=True"]
+    cases = {"fps Infinity": ('{"fps": Infinity}', "manifest key 'fps' must be a positive, finite frame rate"),
+             "no precision": ({"inputs": {**intent["inputs"], "gaits": {k: v for k, v in intent["inputs"]["gaits"].items()
+                                                                         if k != "precision"}}},
+                              "manifest key 'inputs.gaits.precision.resolution' must be a positive number"),
+             "deep": ("[" * 100000 + "]" * 100000, "manifest.json nests too deeply")}
+    for what, (change, message) in cases.items():
+        if isinstance(change, str) and change.startswith("{"):
+            text = json.dumps(intent)[:-1] + ", " + change[1:]          # a key JSON cannot write but Python reads
+        elif isinstance(change, str):
+            text = change
+        else:
+            text = json.dumps({**intent, **change})
+        with pytest.raises(ValueError, match=f"intent.pt: {message}" if what != "deep" else message):
+            contract.parse_manifest(text, "intent.pt")
+
+
+def test_an_npz_header_that_claims_more_than_the_file_holds_is_refused_unread(tmp_path):
+    import io
+    import zipfile
+
+    from ewarenet.contract.gait_file import DataError, read_gait_arrays
+
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f4", "fortran_order": False,
+                                                  "shape": (10 ** 7, 60, 16, 1)})     # 38 GB
+    with zipfile.ZipFile(tmp_path / "forged.npz", "w") as z:
+        z.writestr("gaits.npy", header.getvalue() + b"\0" * 64)
+    with pytest.raises(DataError, match=r"forged.npz: gaits: its header declares .* \(38,400,000,000 bytes\) but the "
+                                        "file holds 64"):
+        read_gait_arrays(tmp_path / "forged.npz")
+
+
+def test_a_policy_manifest_that_is_not_ours_is_refused(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from ewarenet.navigation.policy.export import ExportedPolicy
+
+    torch.jit.save(torch.jit.script(Returns(0.0)), str(tmp_path / "policy.pt"))
+    record(tmp_path / "policy.pt")
+    for text, message in (("{oops", "policy.json: not a JSON policy manifest"),
+                          ("[1, 2]", "policy.json: the policy manifest must be a JSON object"),
+                          (json.dumps({"observation_keys": ["scan"], "policy": "crowdmove", "action": {},
+                                       "observation": {"scan": {"shape": [3]}}, "run_code": "rm -rf"}),
+                           r"policy.json: unknown manifest keys \['run_code'\]")):
+        (tmp_path / "policy.json").write_text(text)
+        with pytest.raises(ValueError, match=message):
+            ExportedPolicy(tmp_path / "policy.pt")

@@ -330,7 +330,7 @@ def _npy(a: np.ndarray) -> bytes:
 
 def test_npz_truncated_array_is_named_truthfully(tmp_path):
     f = _npz_with_member(tmp_path / "t.npz", "gaits.npy", _npy(np.zeros((2, 5, 16, 3)))[:-100])
-    with pytest.raises(DataError, match=r"t.npz: gaits: truncated or corrupt array 'gaits' in t.npz") as e:
+    with pytest.raises(DataError, match=r"t.npz: gaits: its header declares \(2, 5, 16, 3\) float64 \(3,840 bytes\) but the file holds 3,740: truncated") as e:
         read_npz(f)
     assert "pickle" not in str(e.value)
     # an object array is still told apart: it really needs pickle

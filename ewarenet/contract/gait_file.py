@@ -63,6 +63,13 @@ def load_npz(path: str | Path, what: str = "npz file") -> dict[str, np.ndarray]:
 
 
 def _member(z, name: str, path: Path) -> np.ndarray:
+    header = _header(z, name)
+    if header is not None:
+        shape, dtype, stored = header
+        declared = int(np.prod(shape, dtype=object)) * dtype.itemsize
+        if not dtype.hasobject and declared > stored:      # never allocate what the file cannot hold
+            raise DataError(path, name, f"its header declares {shape} {dtype} ({declared:,} bytes) but the file "
+                                        f"holds {stored:,}: truncated or forged")
     try:
         return z[name]
     except Exception as e:  # noqa: BLE001 - zlib, CRC, EOF, a bad header: all mean a broken array
@@ -71,6 +78,22 @@ def _member(z, name: str, path: Path) -> np.ndarray:
                                         "enables; store ids as str or int arrays") from None
         raise DataError(path, name, f"truncated or corrupt array {name!r} in {path.name} "
                                     f"({type(e).__name__}: {e})") from None
+
+
+def _header(z, name: str):
+    """(shape, dtype, bytes stored after the header) of member ``name``, read without its data; None
+    where the header cannot be read (loading it then names the damage)."""
+    member = name if name in z.zip.namelist() else f"{name}.npy"
+    readers = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
+    try:
+        with z.zip.open(member) as fh:
+            read_header = readers.get(np.lib.format.read_magic(fh))
+            if read_header is None:
+                return None
+            shape, _, dtype = read_header(fh)
+            return shape, dtype, z.zip.getinfo(member).file_size - fh.tell()
+    except Exception:  # noqa: BLE001 - an unreadable header is for the load to name
+        return None
 
 
 def _needs_pickle(z, name: str) -> bool:

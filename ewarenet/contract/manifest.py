@@ -42,6 +42,7 @@ key, or changing its meaning, makes a new ``manifest_format``.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping
 
 from ewarenet.contract.layouts import CANONICAL_JOINTS, CANONICAL_PARENTS
@@ -120,8 +121,8 @@ def validate_manifest(m, where: str = "manifest") -> dict:
         _fail(where, "manifest_format", f"must be 1 to {MANIFEST_FORMAT}", fmt)
     if m["C"] not in (2, 3):
         _fail(where, "C", "must be 3 (x, y, z) or 2 (image x, y)", m["C"])
-    if m["fps"] is not None and not m["fps"] > 0:
-        _fail(where, "fps", "must be positive", m["fps"])
+    if m["fps"] is not None and not (m["fps"] > 0 and math.isfinite(m["fps"])):
+        _fail(where, "fps", "must be a positive, finite frame rate", m["fps"])
     _check_keys(m["skeleton"], where, {"joints": list, "parents": list}, {}, "skeleton.")
     if tuple(m["skeleton"]["joints"]) != CANONICAL_JOINTS or tuple(m["skeleton"]["parents"]) != CANONICAL_PARENTS:
         _fail(where, "skeleton", "must be the canonical 16 joints in order (ewarenet.contract.CANONICAL16)",
@@ -151,6 +152,11 @@ def _check_forecast(m: Mapping, where: str) -> None:
             _fail(where, key, "must be at least 1 frame", m[key])
     if m["coords"] not in COORDS:
         _fail(where, "coords", f"must be one of {', '.join(COORDS)}", m["coords"])
+    precision = m["inputs"]["gaits"].get("precision")
+    resolution = precision.get("resolution") if isinstance(precision, Mapping) else None
+    if not _fits(resolution, (int, float)) or not (resolution > 0 and math.isfinite(resolution)):
+        _fail(where, "inputs.gaits.precision.resolution", "must be a positive number (the coarsest coordinate "
+              "spacing the forecaster accepts)", resolution)
     norm = m["normalisation"]
     _check_keys(norm, where, {"position_mean": list, "position_std": list}, {"velocity_std": list},
                 "normalisation.")
@@ -169,6 +175,8 @@ def parse_manifest(text: str, where: str) -> dict:
         m = json.loads(text)
     except json.JSONDecodeError as ex:
         raise ValueError(f"{where}: manifest.json is not valid JSON ({ex})") from None
+    except RecursionError:
+        raise ValueError(f"{where}: manifest.json nests too deeply to be a manifest") from None
     return validate_manifest(m, where)
 
 

@@ -23,6 +23,11 @@ from ewarenet.contract.integrity import record, verify
 
 MANIFEST = "policy.json"
 FORMAT = 1
+# what export_policy writes (its own keys and the training's ``extra``): another key is refused
+MANIFEST_KEYS = {"artifact", "format", "observation_keys", "observation", "action", "policy", "action_mapping",
+                 "total_timesteps", "wall_s", "hardware", "seed", "n_envs", "observation_config", "slots",
+                 "goal_tolerance", "stages", "final_stage", "curriculum", "world_overrides", "intent_artifact",
+                 "gait_library", "intent_run", "body_fps", "window", "run_dir", "budget"}
 
 
 class Actor(nn.Module):
@@ -95,10 +100,20 @@ class ExportedPolicy:
         mpath = self.path.with_name(MANIFEST)
         if not mpath.is_file():
             raise FileNotFoundError(f"{self.path}: no {MANIFEST} beside it (export_policy writes both)")
-        self.manifest = json.loads(mpath.read_text())
+        try:
+            self.manifest = json.loads(mpath.read_text(encoding="utf-8"))
+        except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as ex:
+            raise ValueError(f"{mpath}: not a JSON policy manifest ({type(ex).__name__}: "
+                             f"{' '.join(str(ex).split())[:120]})") from None
+        if not isinstance(self.manifest, dict):
+            raise ValueError(f"{mpath}: the policy manifest must be a JSON object, got {type(self.manifest).__name__}")
         for key in ("observation_keys", "observation", "action", "policy"):
             if key not in self.manifest:
                 raise ValueError(f"{mpath}: manifest lacks the key {key!r}")
+        unknown = sorted(set(self.manifest) - MANIFEST_KEYS)
+        if unknown:
+            raise ValueError(f"{mpath}: unknown manifest keys {unknown[:5]} (a policy.json of this project has "
+                             f"{sorted(MANIFEST_KEYS)})")
         self.keys = self.manifest["observation_keys"]
         self.shapes = {k: tuple(self.manifest["observation"][k]["shape"]) for k in self.keys}
         # TorchScript runs code as it loads: only the file pinned by ``sha256`` or the SHA256SUMS beside it
