@@ -277,3 +277,32 @@ def test_a_policy_manifest_that_is_not_ours_is_refused(tmp_path):
         (tmp_path / "policy.json").write_text(text)
         with pytest.raises(ValueError, match=message):
             ExportedPolicy(tmp_path / "policy.pt")
+
+
+def test_a_manifest_edited_after_the_export_is_refused(tmp_path):
+    """The fps lie of the hardening issue: 30 -> 15 in intent.pt's manifest (or intent.onnx's metadata)
+    would double the navigation window; the file's hash no longer matches its pin."""
+    from ewarenet.export.intent import export_intent
+    from ewarenet.export.onnx import available
+    from ewarenet.export.torchscript import load_artifact
+    from ewarenet.training.tasks.forecast import ForecastTask
+
+    task = ForecastTask({"name": "zero_velocity"}, obs_frames=8, pred_frames=4)
+    stats = {"position_mean": task.norm_mean.tolist(), "position_std": task.norm_std.tolist()}
+    paths = export_intent(task.net, task.norm_mean, task.norm_std, tmp_path, obs_frames=8, pred_frames=4,
+                          coords="last_frame", fps=30.0, stats=stats, emotion_net=None, onnx=available())
+    assert contract.load(paths["intent"]).manifest["fps"] == 30.0
+    module, manifest = load_artifact(paths["intent"])
+    torch.jit.save(module, str(paths["intent"]), _extra_files={"manifest.json": json.dumps({**manifest, "fps": 15.0})})
+    with pytest.raises(UntrustedFile, match="intent.pt: SHA-256 .* is not the one pinned"):
+        contract.load(paths["intent"])
+    if "intent_onnx" in paths:
+        import onnx
+
+        model = onnx.load(str(paths["intent_onnx"]))
+        for prop in model.metadata_props:
+            if prop.key == "manifest.json":
+                prop.value = json.dumps({**json.loads(prop.value), "fps": 15.0})
+        onnx.save(model, str(paths["intent_onnx"]))
+        with pytest.raises(UntrustedFile, match="intent.onnx: SHA-256 .* is not the one pinned"):
+            contract.load(paths["intent_onnx"])
