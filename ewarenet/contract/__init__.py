@@ -6,7 +6,12 @@ onnxruntime are imported by ``load`` when it reads a ``.pt`` or an ``.onnx``.
   ``to_canonical(points, mask, layout)``, their name-to-name maps onto the canonical 16 joints;
 - ``manifest``: the artifacts' manifest schema (``MANIFEST_FORMAT``), ``validate_manifest``;
 - ``resample``: gaits to an artifact's frame rate, as training resampled them;
-- ``gait_image``: ``gait_to_image``, the gait-image embedding (ProxEmo's) in numpy;
+- ``gait_image``: ``gait_to_image``, the gait-image embedding (ProxEmo's) in numpy, and ``fit_length``;
+- ``gait_file``: the project's ``.npz`` gait format, read without pickle (``read_gait_arrays``), and
+  ``DataError``, the error every reader raises (naming the file and the place);
+- ``integrity``: what a robot trusts before loading: ``SHA256SUMS`` pins (a ``.pt`` runs code as it
+  loads), the newest file among the user's own (``newest_owned``);
+- ``text``: ``brief``, a bounded description of any value for error messages;
 - ``loader``: ``load(path)`` -> an ``Artifact`` with ``.manifest`` and ``predict`` (numpy in and out).
 """
 from ewarenet.contract.gait_image import gait_to_image
