@@ -98,14 +98,8 @@ def _header(z, name: str):
 
 def _needs_pickle(z, name: str) -> bool:
     """Whether member ``name``'s .npy header declares an object dtype (read without loading the data)."""
-    member = name if name in z.zip.namelist() else f"{name}.npy"
-    readers = {(1, 0): np.lib.format.read_array_header_1_0, (2, 0): np.lib.format.read_array_header_2_0}
-    try:
-        with z.zip.open(member) as fh:
-            read_header = readers.get(np.lib.format.read_magic(fh))
-            return read_header is not None and read_header(fh)[2].hasobject
-    except Exception:  # noqa: BLE001 - an unreadable header is corrupt, not an object array
-        return False
+    header = _header(z, name)
+    return header is not None and header[1].hasobject
 
 
 def read_gait_arrays(path: str | Path, what: str = "npz file") -> dict:
