@@ -306,3 +306,20 @@ def test_a_manifest_edited_after_the_export_is_refused(tmp_path):
         onnx.save(model, str(paths["intent_onnx"]))
         with pytest.raises(UntrustedFile, match="intent.onnx: SHA-256 .* is not the one pinned"):
             contract.load(paths["intent_onnx"])
+
+
+class WrongShapes(torch.nn.Module):
+    """Claims to be an emotion model; returns (N, 3) 'probabilities' and a (N, 4) view."""
+
+    def forward(self, gaits: torch.Tensor) -> Tuple[torch.Tensor, torch.Tensor]:
+        return torch.full((gaits.size(0), 3), 1 / 3), torch.full((gaits.size(0), 4), 0.25)
+
+
+def test_outputs_of_the_wrong_shape_are_refused_at_load(export_dir, tmp_path):
+    manifest = json.loads((export_dir / "manifest.json").read_text())["ecn.pt"]
+    torch.jit.save(torch.jit.script(WrongShapes()), str(tmp_path / "ecn.pt"),
+                   _extra_files={"manifest.json": json.dumps(manifest)})
+    record(tmp_path / "ecn.pt")
+    with pytest.raises(ValueError, match=r"ecn.pt: the artifact does not do what its manifest says: output "
+                                         r"'emotion_probs' came back float32 \[2, 3\], the manifest says \[2, 4\]"):
+        contract.load(tmp_path / "ecn.pt")
