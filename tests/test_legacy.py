@@ -17,7 +17,7 @@ from tests.conftest import compose_train
 SMOKE = ["experiment=smoke", "trainer.max_epochs=1", "export=false"]
 
 
-# config_hash before the rooms (the code of 2026-12-24, computed from these overrides)
+# config_hash before the rooms (the code of 2026-12-24, computed from these overrides and paths.root_dir=.)
 BEFORE_THE_MOVE = [([], "dc1a4c2e43"), (["model=ecn_cpu", "data=ewalk"], "483149e742"),
                    (["data=ntu", "model=gru"], "f38445c7b9"), (["trainer.enable_progress_bar=false"], "61088978a2")]
 
@@ -62,7 +62,8 @@ def test_the_config_hash_is_the_same_under_old_and_new_names(tmp_path, overrides
 
 @pytest.mark.parametrize("overrides,before", BEFORE_THE_MOVE)
 def test_config_hashes_did_not_change_with_the_move(tmp_path, overrides, before):
-    assert config_hash(compose_train(tmp_path / "run", overrides)) == before
+    # paths.root_dir pinned: a data root resolves through it, and train.py sets EWARENET_ROOT to the checkout
+    assert config_hash(compose_train(tmp_path / "run", ["paths.root_dir=.", *overrides])) == before
 
 
 @pytest.mark.slow

@@ -25,31 +25,19 @@ sets its preferred speed (times its own pace).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 
 from ewarenet.navigation.comfort import EMOTIONS
 from ewarenet.navigation.geometry import length, nearest_on_segments
+from ewarenet.navigation.scenario import SocialForce  # noqa: F401 - the crowd's parameters (and this module's API)
 
-if TYPE_CHECKING:                       # scenario.py imports this module
-    from ewarenet.navigation.crowds import Place
+if TYPE_CHECKING:
     from ewarenet.navigation.scenario import CrowdSpec
 
-
-@dataclass(frozen=True)
-class SocialForce:
-    tau: float = 0.5          # s, relaxation time
-    # m/s^2, pedestrian repulsion: tuned here (tests/test_navigation_world.py); at 2.1 two walkers
-    # meeting head-on overlapped (centres 0.22 m apart, radii 0.25 m), at 10 they keep 0.67 m
-    A: float = 10.0
-    B: float = 0.3            # m, its range
-    anisotropy: float = 0.35  # lambda: weight of people behind
-    A_obstacle: float = 10.0
-    B_obstacle: float = 0.2
-    max_speed_factor: float = 1.3
-    goal_reached: float = 0.5  # m: turn back this close to the goal
+# how the world places a pedestrian: place(draw, clearance, key, bodies) -> a free point (world.py)
+Place = Callable[[Callable[[], np.ndarray], float, str, Sequence[tuple]], np.ndarray]
 
 
 class Crowd:

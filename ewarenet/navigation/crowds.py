@@ -19,18 +19,17 @@ order, so an episode is a function of its seed.
 """
 from __future__ import annotations
 
-from typing import Callable, Protocol, Sequence, runtime_checkable
+from typing import Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
-from ewarenet.navigation.crowd import SocialForceCrowd
+from ewarenet.navigation.crowd import Place, SocialForceCrowd  # noqa: F401 - Place: the interface's type
 from ewarenet.navigation.replay import ReplayCrowd
 from ewarenet.navigation.scenario import Scenario
 
 # the world's sampler of free points: place(draw, clearance, key, bodies) calls draw() until the
 # point is clear of the obstacles by clearance and of bodies ((centre, radius) pairs) by
 # clearance + radius; it fails naming key when none is found
-Place = Callable[[Callable[[], np.ndarray], float, str, Sequence[tuple]], np.ndarray]
 
 
 @runtime_checkable

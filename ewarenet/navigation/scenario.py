@@ -27,7 +27,6 @@ import numpy as np
 
 from ewarenet.contract.text import brief
 from ewarenet.navigation.comfort import EMOTIONS
-from ewarenet.navigation.crowd import SocialForce
 from ewarenet.navigation.geometry import distance_to_segments, inside_polygons, polygon_segments
 from ewarenet.navigation.lidar import Lidar
 
@@ -46,6 +45,20 @@ class Robot:
     goal_tolerance: float = 0.3  # m: arrived (the paper's xi is 0.1)
     grid: int = 0                # > 0: start and goal drawn in two different cells of a grid x grid division
                                  # of the arena (the paper's 6 x 6), instead of start / goal +- jitter
+
+
+@dataclass(frozen=True)
+class SocialForce:
+    tau: float = 0.5          # s, relaxation time
+    # m/s^2, pedestrian repulsion: tuned here (tests/test_navigation_world.py); at 2.1 two walkers
+    # meeting head-on overlapped (centres 0.22 m apart, radii 0.25 m), at 10 they keep 0.67 m
+    A: float = 10.0
+    B: float = 0.3            # m, its range
+    anisotropy: float = 0.35  # lambda: weight of people behind
+    A_obstacle: float = 10.0
+    B_obstacle: float = 0.2
+    max_speed_factor: float = 1.3
+    goal_reached: float = 0.5  # m: turn back this close to the goal
 
 
 @dataclass(frozen=True)
