@@ -66,7 +66,8 @@ def imports_of(name: str) -> tuple[set[str], set[str]]:
     return ours, theirs
 
 
-GRAPH = {m: imports_of(m)[0] - {m} for m in MODULES}
+IMPORTS = {m: imports_of(m) for m in MODULES}          # each file parsed once
+GRAPH = {m: ours - {m} for m, (ours, _) in IMPORTS.items()}
 
 
 def room(name: str) -> str:
@@ -94,7 +95,7 @@ def test_each_module_imports_only_the_rooms_it_may(name):
     allowed = MAY_IMPORT[here] | {here}
     wrong = sorted(m for m in GRAPH[name] if room(m) not in allowed | {""})     # "": ewarenet itself (__version__)
     assert not wrong, f"{name} (room {here}, may import {sorted(allowed)}) imports {wrong}"
-    banned = sorted(imports_of(name)[1] & NEVER.get(here, set()))
+    banned = sorted(IMPORTS[name][1] & NEVER.get(here, set()))
     assert not banned, f"{name} (room {here}) imports {banned}"
 
 

@@ -54,12 +54,9 @@ class Artifact:
 
     def predict(self, gaits, **inputs) -> dict[str, np.ndarray]:
         feed = self._feed({"gaits": gaits, **inputs})
-        if self.manifest["artifact"] == "ecn":       # both formats: ecn.pt's own checks do not cover this
-            try:
-                check_emotion_precision(feed["gaits"])
-            except RuntimeError as ex:
-                raise ValueError(f"{self.path.name}: {ex}") from None
         try:
+            if self.manifest["artifact"] == "ecn":   # both formats: ecn.pt's own checks do not cover this
+                check_emotion_precision(feed["gaits"])
             outputs = self._run(feed)
         except Exception as ex:     # the artifact's own input checks, stated in the consumer's terms
             raise ValueError(f"{self.path.name}: {_message(ex)}") from ex
