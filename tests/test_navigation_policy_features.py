@@ -28,9 +28,24 @@ def test_extractor_output_shapes(policy, extractor, width):
     net = extractor(space)
     out = net(sampled(space))
     assert net.features_dim == width and out.shape == (5, width) and torch.isfinite(out).all()
-    assert net.f_enc.net[-2].in_features == 16 * 512            # two 1x1 convolutions over the beams, then FC 256
+    if policy == "ewarenet":                                  # the paper's f_enc: two 1x1 convolutions, FC 256
+        assert net.f_enc.net[-2].in_features == 16 * 512
+    else:                                                     # CrowdMove's own: 32 x 5 / 2, 32 x 3 / 2, FC 256
+        convs = [m for m in net.f_enc.net if isinstance(m, torch.nn.Conv1d)]
+        assert [(m.out_channels, m.kernel_size[0], m.stride[0]) for m in convs] == [(32, 5, 2), (32, 3, 2)]
+        assert net.f_enc.net[-2].in_features == 32 * 128 and net.f_enc.net[-2].out_features == 256
     assert set(space.spaces) == ({"scans", "goal", "velocity", "position", "gaits", "gaits_mask"} if policy == "ewarenet"
                                  else {"scans", "goal", "velocity", "position"})
+
+
+def test_crowdmove_scan_encoder_sizes_follow_the_beams():
+    from ewarenet.navigation.policy.features import CrowdMoveScanEncoder
+    enc = CrowdMoveScanEncoder(100, 6.0)                       # 100 -> 49 -> 25 positions
+    assert enc(torch.rand(2, 3, 100) * 6).shape == (2, 256) and enc.net[-2].in_features == 32 * 25
+    with pytest.raises(ValueError, match="one entry per convolution"):
+        CrowdMoveScanEncoder(100, 6.0, channels=(32,))
+    with pytest.raises(ValueError, match="too few"):
+        CrowdMoveScanEncoder(1, 6.0, kernels=(9, 9))
 
 
 def test_masked_slots_do_not_count():

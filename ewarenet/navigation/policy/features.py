@@ -11,13 +11,17 @@
   averaged over the slots the mask marks (zeros where none). The paper's size is
   ``traj_channels=(16, 32, 64, 64), traj_kernel=5`` on 244 x 244 images; the CPU default is two
   3x3 blocks ``(8, 16)`` on 16 x 16 (fewer and smaller: the image holds 18 x 16 numbers);
+- the CrowdMove baseline's own scan encoder (Long et al. 2018: 32 filters of 5 with stride 2, 32
+  of 3 with stride 2, a 256-unit layer), not the paper's f_enc: ``Conv1d(3, 32, 5, stride 2, padding 1)``
+  ReLU ``Conv1d(32, 32, 3, stride 2, padding 1)`` ReLU, flattened, ``Linear(32 x 128, 256)`` ReLU on 512
+  beams (padding 1 as the public PyTorch re-implementations, so 512 beams give 128 positions);
 - the low-dimensional inputs ``goal``, ``velocity``, ``position`` concatenated as they are.
 
 Gait images stored as bytes (``ObservationConfig.image_dtype="uint8"``) are divided by 255 here
 (SB3 leaves a 4-D box alone: it is no image space to it).
 
 ``EWareNetExtractor`` = [f_enc, f_traj, goal, velocity, position]; ``CrowdMoveExtractor`` =
-[f_enc, goal, velocity, position].
+[CrowdMove's scan encoder, goal, velocity, position].
 """
 from __future__ import annotations
 
@@ -39,6 +43,30 @@ class LidarEncoder(nn.Module):
         self.scale = 1.0 / float(max_range)
         self.net = nn.Sequential(nn.Conv1d(3, c0, 1), nn.ReLU(), nn.Conv1d(c0, c1, 1), nn.ReLU(), nn.Flatten(),
                                  nn.Linear(c1 * beams, features), nn.ReLU())
+
+    def forward(self, scans: torch.Tensor) -> torch.Tensor:
+        return self.net(scans * self.scale)
+
+
+class CrowdMoveScanEncoder(nn.Module):
+    """CrowdMove's scan encoder: ``(B, 3, beams)`` ranges in metres -> ``(B, features)``, two strided
+    1D convolutions ``channels`` with ``kernels`` and ``strides`` (CrowdMove: 32 x 5 / 2, 32 x 3 / 2),
+    then ``features`` units."""
+
+    def __init__(self, beams: int, max_range: float, channels=(32, 32), kernels=(5, 3), strides=(2, 2),
+                 features: int = 256):
+        super().__init__()
+        if not len(channels) == len(kernels) == len(strides):
+            raise ValueError(f"CrowdMove's scan encoder: channels {list(channels)}, kernels {list(kernels)} and "
+                             f"strides {list(strides)} need one entry per convolution")
+        self.scale = 1.0 / float(max_range)
+        layers, c_in, length = [], 3, int(beams)
+        for c, k, s in zip(channels, kernels, strides):
+            layers += [nn.Conv1d(c_in, int(c), int(k), stride=int(s), padding=1), nn.ReLU()]
+            c_in, length = int(c), (length + 2 - int(k)) // int(s) + 1
+        if length < 1:
+            raise ValueError(f"CrowdMove's scan encoder: {beams} beams are too few for kernels {list(kernels)}")
+        self.net = nn.Sequential(*layers, nn.Flatten(), nn.Linear(c_in * length, features), nn.ReLU())
 
     def forward(self, scans: torch.Tensor) -> torch.Tensor:
         return self.net(scans * self.scale)
@@ -88,12 +116,14 @@ def _low_dim(obs: dict) -> torch.Tensor:
 
 
 class CrowdMoveExtractor(BaseFeaturesExtractor):
-    """[f_enc(scans), goal, velocity, position]."""
+    """[CrowdMove's scan encoder(scans), goal, velocity, position]."""
 
-    def __init__(self, observation_space: gymnasium.spaces.Dict, lidar_channels=(32, 16), lidar_features: int = 256):
+    def __init__(self, observation_space: gymnasium.spaces.Dict, lidar_channels=(32, 32), lidar_kernels=(5, 3),
+                 lidar_strides=(2, 2), lidar_features: int = 256):
         scans = observation_space["scans"]
         super().__init__(observation_space, lidar_features + _low_dim_size(observation_space))
-        self.f_enc = LidarEncoder(scans.shape[1], float(scans.high.max()), tuple(lidar_channels), lidar_features)
+        self.f_enc = CrowdMoveScanEncoder(scans.shape[1], float(scans.high.max()), tuple(lidar_channels),
+                                          tuple(lidar_kernels), tuple(lidar_strides), lidar_features)
 
     def forward(self, obs: dict) -> torch.Tensor:
         return torch.cat([self.f_enc(obs["scans"]), _low_dim(obs)], dim=1)
