@@ -7,6 +7,8 @@ Layer list (ProxEmo's, with per-group widths ``channels = (c0, c1, c2)`` and ``g
     grouped conv g*c0->g*c1, relu, maxpool, grouped conv g*c1->g*c1, relu, maxpool, batchnorm, dropout,
     grouped conv g*c1->g*c2, relu, head -> 16 logits (4 emotions x 4 view groups)
 
+(each "relu, maxpool" is computed as "maxpool, relu", the same values; see ``ECN.__init__``).
+
 At ``channels=(32, 64, 16)``, 244 x 244 and ``head="proxemo"`` this is ProxEmo's network with its
 334,849 parameters: the head is a 3x3 stride-2 conv to one channel whose 4 x 4 map *is* the 16
 logits. Two deliberate differences: no ReLU on the logits (ProxEmo's would make every logit >= 0,
@@ -26,9 +28,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from ewarenet.models.embedding import NUM_VIEW_GROUPS, gait_to_image
+from ewarenet.models.embedding import NUM_VIEW_GROUPS, gait_to_image, resize_matrix
 from ewarenet.models.emotion_registry import EmotionInput, EmotionModel, register_emotion_model
-from ewarenet.data.skeleton import NUM_EMOTIONS
+from ewarenet.data.skeleton import NUM_EMOTIONS, NUM_JOINTS
 
 
 @dataclass
@@ -90,11 +92,14 @@ class ECN(nn.Module):
             return nn.Conv2d(cin, cout, 3, padding=p, groups=groups)
 
         pool = nn.MaxPool2d(3, 2)
+        # ProxEmo's "relu, maxpool" pairs run as "maxpool, relu": the max commutes with the (monotone)
+        # ReLU, so the values and the gradients are exactly the same, and the ReLU touches a map 4x
+        # smaller. The modules keep their indices (neither has parameters): checkpoints are unchanged.
         self.features = nn.Sequential(
-            conv(cfg.in_channels, c0), nn.ReLU(), conv(c0, g * c0), nn.ReLU(), pool,
-            conv(g * c0, g * c0, g), nn.ReLU(), pool, nn.BatchNorm2d(g * c0), nn.Dropout(cfg.dropout),
-            conv(g * c0, g * c1, g), nn.ReLU(), pool,
-            conv(g * c1, g * c1, g), nn.ReLU(), pool, nn.BatchNorm2d(g * c1), nn.Dropout(cfg.dropout),
+            conv(cfg.in_channels, c0), nn.ReLU(), conv(c0, g * c0), pool, nn.ReLU(),
+            conv(g * c0, g * c0, g), pool, nn.ReLU(), nn.BatchNorm2d(g * c0), nn.Dropout(cfg.dropout),
+            conv(g * c0, g * c1, g), pool, nn.ReLU(),
+            conv(g * c1, g * c1, g), pool, nn.ReLU(), nn.BatchNorm2d(g * c1), nn.Dropout(cfg.dropout),
             conv(g * c1, g * c2, g), nn.ReLU(),
         )
         n_out = NUM_EMOTIONS * g
@@ -107,6 +112,12 @@ class ECN(nn.Module):
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         # ProxEmo convolves a joints x time image: transpose our rows-time layout to match it
         x = images.transpose(-1, -2) * self.input_scale
+        if not self.training:
+            # channels-last for inference: oneDNN's CPU convolutions and max-pools on these
+            # few-channel maps run several times faster in that layout than in NCHW
+            # (benchmarks/profile_intent.py); the same values up to float rounding (~1e-6). Training
+            # keeps NCHW, so trained weights stay bit for bit those of earlier runs.
+            x = x.contiguous(memory_format=torch.channels_last)
         return self.head(self.features(x))
 
 
@@ -118,9 +129,13 @@ class EmotionNet(EmotionModel):
     def __init__(self, cfg: ECNConfig):
         super().__init__(cfg, image_size=cfg.image_size)
         self.ecn = ECN(cfg)
+        # the embedding's resize matrices, made once (the gait is always gait_length x 16 there);
+        # not in the state dict, so checkpoints are unchanged
+        self.register_buffer("rows", resize_matrix(self.gait_length, self.image_size[0]), persistent=False)
+        self.register_buffer("cols", resize_matrix(NUM_JOINTS, self.image_size[1]), persistent=False)
 
     def embed(self, gaits: torch.Tensor) -> torch.Tensor:
-        return gait_to_image(gaits, self.image_size, self.gait_length, self.center_root)
+        return gait_to_image(gaits, self.image_size, self.gait_length, self.center_root, self.rows, self.cols)
 
     def forward(self, gaits: torch.Tensor) -> torch.Tensor:
         return self.ecn(self.embed(gaits))

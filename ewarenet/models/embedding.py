@@ -29,7 +29,7 @@ pipeline would buy no speed and cost a second code path.
 """
 from __future__ import annotations
 
-from typing import List
+from typing import List, Optional
 
 import numpy as np
 import torch
@@ -81,23 +81,28 @@ def resize_matrix(n_in: int, n_out: int) -> torch.Tensor:
 
 
 def gait_to_image(gaits: torch.Tensor, size: List[int], length: int = 75,
-                  center_root: bool = True) -> torch.Tensor:
-    """``(N, T, 16, C)`` gaits -> ``(N, C, H, W)`` images in [0, 255] (rows time, columns joints)."""
+                  center_root: bool = True, rows: Optional[torch.Tensor] = None,
+                  cols: Optional[torch.Tensor] = None) -> torch.Tensor:
+    """``(N, T, 16, C)`` gaits -> ``(N, C, H, W)`` images in [0, 255] (rows time, columns joints).
+    ``rows`` / ``cols``: ``resize_matrix(length, H)`` / ``resize_matrix(16, W)`` made once by the caller
+    (an emotion network keeps them as buffers: the gait is always ``length`` x 16 here); None: made now."""
     g = fit_length(gaits.float(), length)
     if center_root:
         g = g - g[:, :, :1, :]
     x = g.permute(0, 3, 1, 2)                      # N, C, T, J
-    hi = x.amax(dim=(2, 3), keepdim=True)
-    lo = x.amin(dim=(2, 3), keepdim=True)
+    lo, hi = torch.aminmax(x.flatten(2), dim=-1)   # one pass over each channel (same values as amin, amax)
+    lo, hi = lo[:, :, None, None], hi[:, :, None, None]
     span = hi - lo
     # a constant channel (e.g. 2D data padded with zeros) maps to 0 instead of dividing by zero
     span = torch.where(span > 1e-12, span, torch.ones_like(span))
     img = (hi - x) * (255.0 / span)
     # bilinear resize as two small matrix products (separable): several times faster on a CPU
     # than F.interpolate for these tall-thin inputs, and exactly the same sampling
-    rows = resize_matrix(img.shape[2], int(size[0])).to(img.device)
-    cols = resize_matrix(img.shape[3], int(size[1])).to(img.device)
-    return torch.matmul(torch.matmul(rows, img), cols.t())
+    if rows is None or rows.shape[1] != img.shape[2]:
+        rows = resize_matrix(img.shape[2], int(size[0]))
+    if cols is None or cols.shape[1] != img.shape[3]:
+        cols = resize_matrix(img.shape[3], int(size[1]))
+    return torch.matmul(torch.matmul(rows.to(img.device), img), cols.to(img.device).t())
 
 
 def gait_to_image_cv2(gait: np.ndarray, size=(244, 244), length: int = 75,
