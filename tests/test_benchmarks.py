@@ -26,6 +26,9 @@ MEASURED = {
     "bench_readers_posetrack.py": [rf"workers=1: [\d.]+ s per read, {NUM} annotated",
                                    rf"second call \(from cache\) {NUM} s"],
     "bench_nav.py": [rf"n = 10, no bodies\s+{NUM}\s+[\d,]+", rf"n = 50, no bodies\s+[\d,]+\s+{NUM}"],
+    "bench_planner.py": [rf"constant_velocity\s+True\s+5\s+[\d.]+\s+{NUM}"],
+    "bench_intent_stages.py": [rf"intent.pt \(whole call\)\s+{NUM}", rf"ECN convolutions\s+{NUM}",
+                               rf"forecaster: encoder\s+{NUM}"],
     "bench_perception.py": [rf"1 person\s+\d+\s+[\d.]+\s+{NUM}", rf"3 people\s+\d+\s+[\d.]+\s+{NUM}"],
 }
 
