@@ -128,9 +128,16 @@ def main() -> None:
         if args.artifact:
             a, manifest = load_artifact(args.artifact)
             shape = (manifest.get("T_obs", t_obs), 16, manifest.get("C", c))
+            twin = Path(args.artifact).with_suffix(".onnx")
+            ort = contract.load(twin) if twin.is_file() and export_onnx.available() else None
             for n in sizes:
-                med, p90 = percentiles(lambda: a(torch.randn(n, *shape)), repeats, warmup)
+                x = torch.randn(n, *shape)
+                med, p90 = percentiles(lambda: a(x), repeats, warmup)
                 print(f"{args.artifact}: N = {n}: {med:.1f} / {p90:.1f} ms")
+                if ort is not None:
+                    xn, mask = x.numpy(), np.ones(x.shape[:3], bool)
+                    med, p90 = percentiles(lambda: ort(xn, mask=mask), repeats, warmup)
+                    print(f"{twin} (onnxruntime): N = {n}: {med:.1f} / {p90:.1f} ms")
 
 
 if __name__ == "__main__":

@@ -74,7 +74,13 @@ def main() -> None:
         ecn_man = manifest(old, "ecn.pt")
         stage = run / "ecn" if (run / "ecn" / ecn_man["source_checkpoint"]).is_file() else run
         task = EmotionTask.load_from_checkpoint(str(checkpoint(stage, ecn_man)), map_location="cpu").eval()
-        record = export_emotion(task.net, out / "ecn_stage", fps=ecn_man.get("fps"),
+        # as train.py lays it out (<run>/ecn/export/ecn.pt, its checkpoints two levels up), so that
+        # intent.onnx finds the eager network behind ecn.pt (ewarenet.export.onnx.eager_emotion_net)
+        (out / "ecn").mkdir(parents=True, exist_ok=True)
+        link = out / "ecn" / "checkpoints"
+        if not link.exists():
+            link.symlink_to(checkpoint(stage, ecn_man).parent.resolve(), target_is_directory=True)
+        record = export_emotion(task.net, out / "ecn" / "export", fps=ecn_man.get("fps"),
                                 extra={k: ecn_man[k] for k in IDENTITY if k in ecn_man}, onnx=not args.no_onnx)
         ecn_path = str(record["path"])
         print(f"ecn.pt: max |new - old| {largest_difference(old / 'ecn.pt', record['path'], intent['T_obs'], intent['C'], True):.3g}")

@@ -61,3 +61,39 @@ def test_two_channel_network_for_image_plane_gaits():
     net = EmotionNet(ECNConfig(image_size=[32, 32], channels=[4, 8, 4], padding=1, head="pooled", in_channels=2)).eval()
     assert net.ecn.features[0].in_channels == 2
     assert net(torch.randn(3, 40, 16, 2)).shape == (3, 16)
+
+
+def proxemo_order(ecn, images):
+    """ProxEmo's layer order (each ReLU before its max-pool), in NCHW: the reference for the faster
+    eval path (max-pool before ReLU, channels-last)."""
+    x = (images.transpose(-1, -2) * ecn.input_scale).contiguous()
+    layers = list(ecn.features)
+    i = 0
+    while i < len(layers):
+        if isinstance(layers[i], torch.nn.MaxPool2d) and i + 1 < len(layers) and isinstance(layers[i + 1], torch.nn.ReLU):
+            x, i = layers[i](torch.relu(x)), i + 2
+        else:
+            x, i = layers[i](x).contiguous(), i + 1
+    return ecn.head(x)
+
+
+@pytest.mark.parametrize("cfg", [dict(image_size=[32, 32], channels=[8, 16, 8], padding=1, head="pooled"),
+                                 dict(image_size=[244, 244], channels=[4, 8, 4], head="proxemo")])
+def test_fast_layers_equal_proxemo_order(cfg):
+    torch.manual_seed(0)
+    net = EmotionNet(ECNConfig(**cfg))
+    for m in net.modules():                      # non-trivial batch-norm statistics
+        if isinstance(m, torch.nn.BatchNorm2d):
+            m.running_mean.uniform_(-0.5, 0.5)
+            m.running_var.uniform_(0.5, 2.0)
+    images = net.embed(torch.randn(5, 40, 16, 3))
+    with torch.no_grad():
+        net.eval()
+        want = proxemo_order(net.ecn, images)
+        torch.testing.assert_close(net.ecn(images), want, rtol=0, atol=1e-5)       # eval: channels-last
+        torch.testing.assert_close(torch.jit.script(net.ecn)(images), want, rtol=0, atol=1e-5)
+        for m in net.modules():                  # training (dropout off, batch statistics): exactly equal
+            if isinstance(m, torch.nn.Dropout):
+                m.p = 0.0
+        net.train()
+        torch.testing.assert_close(net.ecn(images), proxemo_order(net.ecn, images), rtol=0, atol=0)

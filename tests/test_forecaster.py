@@ -96,3 +96,19 @@ def test_config_errors():
         ForecasterConfig(gating="add")
     with pytest.raises(ValueError, match="divisible"):
         ForecasterConfig(d_model=30, heads=4)
+
+
+def test_eval_attention_equals_scaled_dot_product_attention():
+    """Inference computes attention as two matrix products (faster for short sequences on a CPU):
+    the same as F.scaled_dot_product_attention, which training and causal decoding keep."""
+    import torch.nn.functional as F
+    from ewarenet.models.transformer import Attention
+    torch.manual_seed(0)
+    att = Attention(32, 4, 0.0).eval()
+    x, ctx = torch.randn(6, 9, 32), torch.randn(6, 11, 32)
+    k, v = att.keys_values(ctx)
+    q = att.split(att.q(x))
+    y = F.scaled_dot_product_attention(q, k, v)
+    want = att.out(y.transpose(1, 2).reshape(6, 9, 32))
+    torch.testing.assert_close(att(x, ctx), want, rtol=0, atol=1e-5)
+    torch.testing.assert_close(torch.jit.script(att)(x, ctx), want, rtol=0, atol=1e-5)
