@@ -7,9 +7,9 @@ For N pedestrians of T_obs observed frames: the whole call, then its parts, time
 other in every round (so a slow moment of a busy machine hits every stage alike): the input checks
 (the whole call minus its core), the emotion network's input frame, the gait images (the
 embedding), the emotion network's convolutions, the forecaster's coordinate frame, its encoder, and
-its decoder (forecaster minus encoder). Medians and p90 in ms. ``--against``: a second intent.pt
-timed in the same rounds, with the largest difference of their outputs (e.g. an artifact re-exported
-with ``scripts/reexport.py`` against the original). With the onnx extra and an ``intent.onnx``
+its decoder (forecaster minus encoder). Medians and p90 in ms. ``--against``: a second intent.pt,
+the two whole calls timed in alternating blocks, with the largest difference of their outputs (e.g.
+an artifact re-exported with ``scripts/reexport.py`` against the original). With the onnx extra and an ``intent.onnx``
 beside the artifact, its ONNX Runtime twin through ``ewarenet.contract.load`` too. Printed, never
 asserted. ``--quick``: an untrained default-size artifact, N = 2, two rounds (the smoke test's; its
 numbers mean nothing).
@@ -75,6 +75,25 @@ def rounds(calls: dict, repeats: int, warmup: int) -> dict:
     return {k: (float(np.median(v)) * 1e3, float(np.percentile(v, 90)) * 1e3) for k, v in times.items()}
 
 
+BLOCK = 10
+
+
+def blocks(calls: dict, repeats: int) -> dict:
+    """Median and p90 (ms) of each call, timed in alternating blocks of ``BLOCK`` calls (each block
+    after one untimed call): two artifacts compared on the same stretch of a busy machine, without
+    the cold-cache cost of switching between them at every call."""
+    import time
+    times = {k: [] for k in calls}
+    for _ in range(max(1, repeats // BLOCK)):
+        for k, fn in calls.items():
+            fn()
+            for _ in range(BLOCK):
+                t = time.perf_counter()
+                fn()
+                times[k].append(time.perf_counter() - t)
+    return {k: (float(np.median(v)) * 1e3, float(np.percentile(v, 90)) * 1e3) for k, v in times.items()}
+
+
 def untrained(tmp: Path) -> Path:
     """The default pipeline's intent.pt, untrained (bench_intent.build), saved to ``tmp``."""
     from bench_intent import build
@@ -106,8 +125,8 @@ def main() -> None:
             calls = stages(a, x)
             if args.against:
                 b, _ = load_artifact(args.against)
-                calls[f"--against {args.against}"] = lambda: b(x)
                 diff = max(float((p - q).abs().max()) for p, q in zip(a(x), b(x)))
+                pair = blocks({"this artifact": lambda: a(x), "--against": lambda: b(x)}, args.repeats)
             onnx = path.with_suffix(".onnx")
             if onnx.is_file() and onnx_available():
                 twin, xn, mask = contract.load(onnx), x.numpy(), np.ones(x.shape[:3], bool)
@@ -118,7 +137,10 @@ def main() -> None:
     for k, (med, p90) in res.items():
         print(f"{k:>48} {med:>12.2f} {p90:>10.2f}")
     if args.against:
-        print(f"\nlargest |difference| of the outputs (emotion, view, future): {diff:.3g}")
+        print(f"\nwhole calls in alternating blocks of {BLOCK} (the same moments of the machine for both):")
+        for k, (med, p90) in pair.items():
+            print(f"{(str(path) if k == 'this artifact' else args.against):>60}: {med:.2f} / {p90:.2f} ms")
+        print(f"largest |difference| of the outputs (emotion, view, future): {diff:.3g}")
     if not (path.with_suffix(".onnx").is_file() and onnx_available()):
         print("\n(no intent.onnx beside the artifact, or the onnx extra is not installed: no ONNX Runtime row)")
 
