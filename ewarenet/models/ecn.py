@@ -115,7 +115,7 @@ class ECN(nn.Module):
         if not self.training:
             # channels-last for inference: oneDNN's CPU convolutions and max-pools on these
             # few-channel maps run several times faster in that layout than in NCHW
-            # (benchmarks/profile_intent.py); the same values up to float rounding (~1e-6). Training
+            # (benchmarks/bench_intent_stages.py); the same values up to float rounding (~1e-6). Training
             # keeps NCHW, so trained weights stay bit for bit those of earlier runs.
             x = x.contiguous(memory_format=torch.channels_last)
         return self.head(self.features(x))
