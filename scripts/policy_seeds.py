@@ -6,7 +6,8 @@ Each run is a ``python -m ewarenet.navigation.benchmark`` output folder (its ``e
 ``ppo_*`` rows came from one trained policy each (``overrides={ppo_ewarenet: {path: ...}}``); the
 policy's budget and seed are read from the ``note`` the benchmark writes for learned rows. Per
 scenario and policy budget: success and person-collision rates of every seed, their mean and
-spread over seeds, and Wilson's 95 % interval of the episodes pooled over seeds (seed-to-seed
+spread over seeds, Wilson's 95 % interval of the episodes pooled over seeds and the pooled share of
+episodes with a collision that was the robot's fault (``navigation/fault.py``) (seed-to-seed
 spread is the larger uncertainty at a quick budget: read both). Other methods' rows (go_to_goal,
 intent, ...) are reported once, pooled over the runs that hold them.
 """
@@ -58,21 +59,24 @@ def table(runs: list[Path]) -> str:
         for (sc, method, steps, seed), rows in groups.items():
             cells[(sc, method, steps)].append((seed, rows))
     lines = ["| scenario | method | budget | seeds | success % per seed | success % mean ± sd | success % pooled [95 %] "
-             "| person collisions % per seed | collisions % pooled [95 %] |", "|" + " --- |" * 9]
+             "| person collisions % per seed | collisions % pooled [95 %] | of which the robot's fault % pooled |",
+             "|" + " --- |" * 10]
     for (sc, method, steps), per in sorted(cells.items(), key=lambda kv: (kv[0][0], kv[0][1], kv[0][2] or 0)):
         per = sorted(per, key=lambda p: -1 if p[0] is None else p[0])
         succ = [rate(rows, "success") for _, rows in per]
         coll = [rate(rows, "collision_person") for _, rows in per]
+        fault = [rate(rows, "collision_robot_fault") for _, rows in per]
         s_pct = [100 * k / n for k, n in succ]
         pooled = lambda pairs: (sum(k for k, _ in pairs), sum(n for _, n in pairs))  # noqa: E731
-        (sk, sn), (ck, cn) = pooled(succ), pooled(coll)
+        (sk, sn), (ck, cn), (fk, fn) = pooled(succ), pooled(coll), pooled(fault)
         slo, shi = wilson(sk, sn)
         clo, chi = wilson(ck, cn)
         seeds = ", ".join("-" if s is None else str(s) for s, _ in per)
         spread = f"{np.mean(s_pct):.0f} ± {np.std(s_pct):.0f}" if len(per) > 1 else f"{s_pct[0]:.0f}"
         lines.append(f"| {sc} | {method} | {'-' if steps is None else f'{steps:,}'} | {seeds} | "
                      f"{' / '.join(f'{p:.0f}' for p in s_pct)} | {spread} | {100 * sk / sn:.0f} [{100 * slo:.0f}, {100 * shi:.0f}] | "
-                     f"{' / '.join(f'{100 * k / n:.0f}' for k, n in coll)} | {100 * ck / cn:.0f} [{100 * clo:.0f}, {100 * chi:.0f}] |")
+                     f"{' / '.join(f'{100 * k / n:.0f}' for k, n in coll)} | {100 * ck / cn:.0f} [{100 * clo:.0f}, {100 * chi:.0f}] | "
+                     f"{100 * fk / fn:.0f} |")
     return "\n".join(lines) + "\n"
 
 
