@@ -18,11 +18,12 @@ from ewarenet.navigation.geometry import distance_to_segments, inside_polygons, 
 
 
 class GoalField:
-    """``GoalField(goal, obstacles, bounds, clearance, resolution=0.1, blocked_penalty=5.0)``:
-    ``obstacles`` polygons, ``bounds`` (x0, y0, x1, y1) of the grid (metres)."""
+    """``GoalField(goal, obstacles, bounds, clearance, resolution=0.1, blocked_penalty=5.0, discs=None)``:
+    ``obstacles`` polygons, ``bounds`` (x0, y0, x1, y1) of the grid (metres); ``discs`` ``(centres
+    (K, 2), radii (K,))`` more blocked round areas (the planner's standing people, ``intent_planner``)."""
 
     def __init__(self, goal, obstacles, bounds, clearance: float, resolution: float = 0.1,
-                 blocked_penalty: float = 5.0):
+                 blocked_penalty: float = 5.0, discs=None):
         x0, y0, x1, y1 = bounds
         self.origin, self.res = np.array([x0, y0], float), float(resolution)
         nx, ny = int(np.ceil((x1 - x0) / self.res)) + 1, int(np.ceil((y1 - y0) / self.res)) + 1
@@ -32,6 +33,10 @@ class GoalField:
         blocked = inside_polygons(centres, obstacles)
         for chunk in np.array_split(np.arange(len(centres)), max(1, len(centres) // 20000)):
             blocked[chunk] |= distance_to_segments(centres[chunk], segs) < clearance
+        if discs is not None and len(discs[0]):
+            centre, radius = np.asarray(discs[0], float), np.asarray(discs[1], float)
+            gap = np.hypot(centres[:, None, 0] - centre[None, :, 0], centres[:, None, 1] - centre[None, :, 1])
+            blocked |= (gap < radius[None]).any(axis=1)
         blocked = blocked.reshape(nx, ny)
         D = np.full((nx, ny), np.inf)
         gi = np.clip(np.round((np.asarray(goal, float) - self.origin) / self.res).astype(int), 0, [nx - 1, ny - 1])

@@ -114,7 +114,8 @@ class IntentPlanner:
                  sigmas: dict | None = None, goal_field: bool = True, field_resolution: float = 0.1,
                  safety: bool = True, margin_growth: float = 0.0, people_weight: float = 0.5,
                  people_soft_margin: float = 0.5, stops=(1, 2, 4, 8), memory: float = 0.0,
-                 hypotheses: str = "forecast+cv", memory_growth: float | None = None, memory_soft: bool = True):
+                 hypotheses: str = "forecast+cv", memory_growth: float | None = None, memory_soft: bool = True,
+                 stall_time: float = 1.0, detour_hold: float = 3.0):
         if comfort_agg not in ("mean", "max"):
             raise ValueError(f"IntentPlanner: comfort_agg must be 'mean' or 'max', got {comfort_agg!r}")
         if not horizon > 0 or v_samples < 2 or w_samples < 2:
@@ -141,6 +142,9 @@ class IntentPlanner:
         self._memory = float(memory)
         self.memory_growth = self.margin_growth if memory_growth is None else float(memory_growth)
         self.memory_soft = bool(memory_soft)
+        if stall_time < 0 or detour_hold < 0:
+            raise ValueError(f"IntentPlanner: stall_time and detour_hold must be >= 0, got {stall_time!r}, {detour_hold!r}")
+        self.stall_time, self.detour_hold = float(stall_time), float(detour_hold)
         self.last: dict = {}
 
     def reset(self, env) -> None:
@@ -156,6 +160,7 @@ class IntentPlanner:
         self._scenario, self._field, self._field_goal = s, None, None
         self.memory = TrackMemory(self._memory, s.lidar.fov_deg, s.lidar.range, self.person_radius, self.margin_growth)
         self.steps = 0
+        self._trail, self._detour, self._detour_until = [], None, -1.0
         if hasattr(self.predictor, "reset"):
             self.predictor.reset(env)
 
@@ -214,8 +219,9 @@ class IntentPlanner:
         obstacles with a map, else the straight distance; and (M,) the heading's deviation from the
         way there (the field's descent, or the goal's bearing) at that step, in [0, 1]."""
         M = len(p)
-        if self.goal_field and len(self.segments):
-            field = self._goal_field(np.asarray(info["goal_xy"], float))
+        detour = self._detour_field(observation, info)
+        if detour is not None or (self.goal_field and len(self.segments)):
+            field = detour if detour is not None else self._goal_field(np.asarray(info["goal_xy"], float))
             xy, th = np.asarray(info["robot_xy"], float), float(info["robot_heading"])
             c, s = np.cos(th), np.sin(th)
             world = xy + np.stack([c * p[..., 0] - s * p[..., 1], s * p[..., 0] + c * p[..., 1]], -1)
@@ -248,6 +254,51 @@ class IntentPlanner:
             self._field = GoalField(goal, s.obstacles, bounds, self.radius + 0.05, self.field_resolution)
             self._field_goal = goal.copy()
         return self._field
+
+    def _detour_field(self, observation: dict, info: dict) -> GoalField | None:
+        """The way to the goal around the static map *and* the people standing still, while the robot
+        is stalled: it has moved less than 5 cm in the last ``stall_time`` seconds, and for
+        ``detour_hold`` seconds after (so a detour once begun is not dropped half-way). Why: the
+        sampling planner scores the straight way to the goal, and a person who stopped between the
+        robot and its goal (CrowdNav's humans stand at their goals) is a local minimum it never
+        leaves: every rollout towards the goal breaks the hard clearance, and turning away scores
+        worse than standing (100 circle crossings: all 12 timeouts were the robot frozen for 15 s
+        or more 0.62-0.79 m from a standing person). Standing: a visible person whose observed
+        window moved less than 5 cm over its last second; each blocks a disc of the hard clearance's
+        radius. None when not stalled, or when nobody stands."""
+        now = self.steps * self.dt
+        xy = np.asarray(info["robot_xy"], float)
+        self._trail.append(xy.copy())
+        keep = max(2, int(round(self.stall_time / self.dt)) + 1)
+        del self._trail[:-keep]
+        stalled = (self.stall_time > 0 and len(self._trail) == keep
+                   and np.hypot(*(self._trail[-1] - self._trail[0])) < 0.05)
+        if stalled:
+            self._detour_until = now + self.detour_hold
+        if now > self._detour_until:
+            self._detour = None
+            return None
+        windows = np.asarray(observation["pedestrians"], dtype=float)
+        seen = np.asarray(observation["pedestrians_visible"]).astype(bool)
+        last = max(1, min(windows.shape[1] - 1, int(round(1.0 / self.dt))))
+        still = seen & (np.hypot(*(windows[:, -1] - windows[:, -1 - last]).T) < 0.05) if windows.shape[1] > 1 else seen
+        if not still.any():
+            return None
+        th = float(info["robot_heading"])
+        c, s = np.cos(th), np.sin(th)
+        local = windows[still, -1]
+        people = xy + np.stack([c * local[:, 0] - s * local[:, 1], s * local[:, 0] + c * local[:, 1]], -1)
+        key = (tuple(np.round(np.asarray(info["goal_xy"], float), 2)), tuple(np.round(people, 1).ravel()))
+        if self._detour is None or self._detour[0] != key:
+            sc = self._scenario
+            pts = [np.reshape(sc.arena, (2, 2)), people] + [np.asarray(o) for o in sc.obstacles]
+            pts = np.concatenate(pts)
+            bounds = (*(pts.min(axis=0) - 1.5), *(pts.max(axis=0) + 1.5))
+            radius = np.full(len(people), self.person_radius + self.people_margin)      # + the robot's: clearance
+            field = GoalField(np.asarray(info["goal_xy"], float), sc.obstacles, bounds, self.radius + 0.05,
+                              max(self.field_resolution, 0.1), discs=(people, radius + self.radius - 0.05))
+            self._detour = (key, field)
+        return self._detour[1]
 
     def hypotheses_of(self, forecast: Forecast, q, observation: dict, info: dict):
         """Where people may be at the rollout times: centres (B, T, 2), hard radii at t = 0 (B,) and
