@@ -126,6 +126,35 @@ def test_the_robot_waits_rather_than_entering_a_stream_it_cannot_cross():
     assert least > TOUCH + 0.08           # before issue 19: 0.05 m to spare
 
 
+class StopsAt(Walkers):
+    """Pedestrian i walks at ``velocity[i]`` until ``t1[i]`` seconds, then stands for ever (as
+    CrowdNav's humans stop at their goals)."""
+
+    def __init__(self, start, velocity, t1):
+        super().__init__(start, velocity)
+        self.t1 = np.asarray(t1, float)
+
+    def at(self, t):
+        return self.start + np.clip(t, 0.0, self.t1)[:, None] * self.velocity
+
+    def _place(self, dt):
+        self.pos = self.at(self.t)
+        self.vel = np.where((self.t < self.t1)[:, None], self.velocity, 0.0)
+        self.past.append(self.pos.copy())
+
+
+def test_a_person_who_stops_in_front_of_the_robot_is_walked_round():
+    # walks up from the robot's right and stops across its path, a clearance away from it: every
+    # rollout towards the goal breaks the hard clearance and turning away scored worse than
+    # standing, so the robot stood there until the time ran out; stalled, it now steers by the way
+    # round the standing person
+    walkers = StopsAt([[-0.2, -3.0]], [[0.0, 1.0]], [3.0])
+    frozen, _, _ = drive(walkers, planner(stall_time=0.0), steps=250)
+    assert frozen.outcome == "timeout"
+    episode, least, _ = drive(StopsAt([[-0.2, -3.0]], [[0.0, 1.0]], [3.0]), planner(), steps=250)
+    assert episode.outcome == "success" and least > TOUCH
+
+
 def test_clearances_keep_a_way_to_stop_and_widen_with_the_horizon():
     times = np.arange(1, 11) * 0.1
     # one rollout straight ahead at 1 m/s, one standing still; a person standing 1.2 m ahead
@@ -243,3 +272,14 @@ def test_the_shipped_methods_set_their_view_factors():
     assert built["intent"].predictor.view_factors.tolist() == [1, 1, 1, 1]                  # the deviation
     assert built["intent_paper_vg"].predictor.view_factors.tolist() == [1, 0.5, 0, 0.5]     # the paper's
     assert all(p.safety for p in built.values())
+
+
+def test_the_goal_field_goes_round_blocked_discs():
+    from ewarenet.navigation.goal_field import GoalField
+    open_field = GoalField((0.0, 4.0), [], (-5, -5, 5, 5), 0.35)
+    disc = GoalField((0.0, 4.0), [], (-5, -5, 5, 5), 0.35, discs=(np.array([[0.0, 2.0]]), np.array([0.65])))
+    start = np.array([[0.0, 0.0]])
+    assert abs(open_field.value(start)[0] - 4.0) < 0.1
+    assert disc.value(start)[0] > open_field.value(start)[0] + 0.1        # the way round the disc is longer
+    beside = np.array([[1.0, 2.0]])                                       # off the disc: about the straight way
+    assert abs(disc.value(beside)[0] - open_field.value(beside)[0]) < 0.15
