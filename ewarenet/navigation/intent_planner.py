@@ -27,7 +27,10 @@ its observed window, and ``memory`` seconds of the people who left the field of 
 over the whole horizon. ``c_people`` is the whole rollout's clearance to those discs. When no sample
 is safe, the safe ones against the discs without growth are taken; when none is, the one whose best
 contingency keeps the most room (brake, turn or drive away: standing still is itself a sample, and
-is unsafe when someone is foreseen to walk into the robot).
+is unsafe when someone is foreseen to walk into the robot). When the robot has stalled (moved
+less than 5 cm in ``stall_time`` seconds), ``D`` is for ``detour_hold`` seconds the path length
+around the map *and* the people standing still (``_detour_field``): a person standing between the
+robot and its goal is otherwise a local minimum it never leaves.
 
 Units: the goal term is metres (1 m ~ 1 s at v_max 1), ``g`` is ``C_i`` (about 1 m) at a person's
 centre, so ``comfort_weight`` 2 trades a full intrusion for 2 m (2 s) of detour or waiting. Vega's
@@ -78,7 +81,8 @@ class IntentPlanner:
     obstacle_weight=0.5, obstacle_margin=0.5, people_margin=0.1, smooth_weight=0.05,
     person_radius=None, sigmas=None, goal_field=True, field_resolution=0.1, safety=True,
     margin_growth=0.0, people_weight=0.5, people_soft_margin=0.5, stops=(1, 2, 4, 8), memory=0.0,
-    hypotheses="forecast+cv", memory_growth=None, memory_soft=True)``; ``accel`` ``(a_v, a_w)`` (m/s^2, rad/s^2) or None (the
+    hypotheses="forecast+cv", memory_growth=None, memory_soft=True, stall_time=1.0, detour_hold=3.0)``
+    (``stall_time=0``: no stall detour); ``accel`` ``(a_v, a_w)`` (m/s^2, rad/s^2) or None (the
     whole box each step: the world limits no acceleration); ``person_radius`` None: the scenario's
     ``crowd.radius``; ``sigmas`` the comfort Gaussian's (default Vega's).
 
