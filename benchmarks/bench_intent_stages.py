@@ -7,10 +7,11 @@ For N pedestrians of T_obs observed frames: the whole call, then its parts, time
 other in every round (so a slow moment of a busy machine hits every stage alike): the input checks
 (the whole call minus its core), the emotion network's input frame, the gait images (the
 embedding), the emotion network's convolutions, the forecaster's coordinate frame, its encoder, and
-its decoder (forecaster minus encoder). Medians and p90 in ms. ``--against``: a second intent.pt,
-the two whole calls timed in alternating blocks, with the largest difference of their outputs (e.g.
-an artifact re-exported with ``scripts/reexport.py`` against the original). With the onnx extra and an ``intent.onnx``
-beside the artifact, its ONNX Runtime twin through ``ewarenet.contract.load`` too. Printed, never
+its decoder (forecaster minus encoder). Medians and p90 in ms. Then the whole call again, timed in
+alternating blocks with ``--against`` (a second intent.pt, e.g. an artifact re-exported with
+``scripts/reexport.py`` against the original; with the largest difference of their outputs) and,
+with the onnx extra and an ``intent.onnx`` beside the artifact, its ONNX Runtime twin through
+``ewarenet.contract.load``: the figures to compare. Printed, never
 asserted. ``--quick``: an untrained default-size artifact, N = 2, two rounds (the smoke test's; its
 numbers mean nothing).
 """
@@ -123,23 +124,26 @@ def main() -> None:
         x = x + torch.tensor([1.0, 0.9, 2.0][:man["C"]])
         with torch.inference_mode():
             calls = stages(a, x)
+            whole = {str(path): lambda: a(x)}
             if args.against:
                 b, _ = load_artifact(args.against)
                 diff = max(float((p - q).abs().max()) for p, q in zip(a(x), b(x)))
-                pair = blocks({"this artifact": lambda: a(x), "--against": lambda: b(x)}, args.repeats)
+                whole[args.against] = lambda: b(x)
             onnx = path.with_suffix(".onnx")
             if onnx.is_file() and onnx_available():
                 twin, xn, mask = contract.load(onnx), x.numpy(), np.ones(x.shape[:3], bool)
-                calls["intent.onnx (onnxruntime)"] = lambda: twin(xn, mask=mask)
+                whole[f"{onnx} (onnxruntime, through ewarenet.contract.load)"] = lambda: twin(xn, mask=mask)
             res = rounds(calls, args.repeats, 1 if args.quick else 3)
+            pair = blocks(whole, args.repeats)
     print(f"{path}: N = {args.n}, T_obs = {man['T_obs']}, {args.repeats} rounds\n")
     print(f"{'stage':>48} {'median (ms)':>12} {'p90 (ms)':>10}")
     for k, (med, p90) in res.items():
         print(f"{k:>48} {med:>12.2f} {p90:>10.2f}")
+    print(f"\nwhole calls, median / p90, in alternating blocks of {BLOCK} (the same moments of the machine for each;"
+          " the rounds above time a stage right after another, which costs the first one a cold cache):")
+    for k, (med, p90) in pair.items():
+        print(f"  {k}: {med:.2f} / {p90:.2f} ms")
     if args.against:
-        print(f"\nwhole calls in alternating blocks of {BLOCK} (the same moments of the machine for both):")
-        for k, (med, p90) in pair.items():
-            print(f"{(str(path) if k == 'this artifact' else args.against):>60}: {med:.2f} / {p90:.2f} ms")
         print(f"largest |difference| of the outputs (emotion, view, future): {diff:.3g}")
     if not (path.with_suffix(".onnx").is_file() and onnx_available()):
         print("\n(no intent.onnx beside the artifact, or the onnx extra is not installed: no ONNX Runtime row)")
