@@ -283,9 +283,11 @@ class IntentPlanner:
             self._detour = None
             return None
         windows = np.asarray(observation["pedestrians"], dtype=float)
+        if windows.ndim != 3 or windows.shape[1] < 2:          # no history: standing cannot be told
+            return None
         seen = np.asarray(observation["pedestrians_visible"]).astype(bool)
         last = max(1, min(windows.shape[1] - 1, int(round(1.0 / self.dt))))
-        still = seen & (np.hypot(*(windows[:, -1] - windows[:, -1 - last]).T) < 0.05) if windows.shape[1] > 1 else seen
+        still = seen & (np.hypot(*(windows[:, -1] - windows[:, -1 - last]).T) < 0.05)
         if not still.any():
             return None
         th = float(info["robot_heading"])
