@@ -300,9 +300,11 @@ class IntentPlanner:
             pts = [np.reshape(sc.arena, (2, 2)), people] + [np.asarray(o) for o in sc.obstacles]
             pts = np.concatenate(pts)
             bounds = (*(pts.min(axis=0) - 1.5), *(pts.max(axis=0) + 1.5))
-            radius = np.full(len(people), self.person_radius + self.people_margin)      # + the robot's: clearance
+            # the robot's centre kept out of the hard clearance (less 5 cm: a robot stalled right at its
+            # edge must not find its own cell blocked)
+            clearance = np.full(len(people), self.radius + self.person_radius + self.people_margin - 0.05)
             field = GoalField(np.asarray(info["goal_xy"], float), sc.obstacles, bounds, self.radius + 0.05,
-                              max(self.field_resolution, 0.1), discs=(people, radius + self.radius - 0.05))
+                              max(self.field_resolution, 0.1), discs=(people, clearance))
             self._detour = (key, field)
         return self._detour[1]
 
