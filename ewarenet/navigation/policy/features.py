@@ -2,7 +2,7 @@
 (``observation.py``); f_act, the action MLP with one 128-unit hidden layer, is SB3's
 ``net_arch=dict(pi=[128], vf=[128])`` on top (``policy_kwargs``).
 
-- f_enc (CrowdMove's lidar encoder, the paper's "two 1x1 convolutions, then FC 256"): the three
+- f_enc (the paper's lidar encoder, "two 1x1 convolutions, then FC 256"): the three
   scans as 3 channels over the beams, divided by the lidar's range, ``Conv1d(3, c0, 1)`` ReLU
   ``Conv1d(c0, c1, 1)`` ReLU, flattened, ``Linear(c1 * beams, 256)`` ReLU;
 - f_traj (the paper: four 5x5 Conv-BN-ReLU-MaxPool blocks over a 244 x 244 gait image): one block
