@@ -64,15 +64,20 @@ def build(decoding: str) -> IntentArtifact:
                           coords="last_frame", emotion_net=ecn).eval()
 
 
+def manifest_of(m: IntentArtifact) -> dict:
+    """intent.pt's manifest for a built (untrained) ``m``, at 30 fps."""
+    stats = {"position_mean": m.core.frame.mean.tolist(), "position_std": m.core.frame.std.tolist()}
+    return intent_manifest(name="intent", obs_frames=m.obs_frames, pred_frames=m.core.forecaster.pred_frames,
+                           channels=m.channels, fps=30.0, coords=m.coords, stats=stats, has_ecn=m.has_ecn,
+                           resolution=m.resolution)
+
+
 def onnx_runner(m: IntentArtifact, out_dir: Path, name: str):
     """``m`` as intent.onnx, loaded with the consumer's loader: a numpy-in, numpy-out callable (None without
     the onnx extra)."""
     if not export_onnx.available():
         return None
-    stats = {"position_mean": m.core.frame.mean.tolist(), "position_std": m.core.frame.std.tolist()}
-    manifest = intent_manifest(name="intent", obs_frames=m.obs_frames, pred_frames=m.core.forecaster.pred_frames,
-                               channels=m.channels, fps=30.0, coords=m.coords, stats=stats, has_ecn=m.has_ecn,
-                               resolution=m.resolution)
+    manifest = manifest_of(m)
     core = IntentCore(m.core.forecaster, m.core.frame, m.core.emotion_net.core)      # the ecn without its checks
     path = export_onnx.save_onnx(core, export_onnx._example(2, m.obs_frames, m.channels), ["gaits", "mask"],
                                  [o["name"] for o in manifest["outputs"]], manifest, out_dir, name)

@@ -27,15 +27,8 @@ import torch  # noqa: E402
 from _common import print_machine, size_arguments  # noqa: E402
 
 from ewarenet import contract  # noqa: E402
+from ewarenet.export.onnx import available as onnx_available  # noqa: E402
 from ewarenet.export.torchscript import load_artifact  # noqa: E402
-
-
-def onnx_available() -> bool:
-    try:
-        import onnxruntime  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 def stages(a, x: torch.Tensor) -> dict:
@@ -97,16 +90,11 @@ def blocks(calls: dict, repeats: int) -> dict:
 
 def untrained(tmp: Path) -> Path:
     """The default pipeline's intent.pt, untrained (bench_intent.build), saved to ``tmp``."""
-    from bench_intent import build
+    from bench_intent import build, manifest_of
 
-    from ewarenet.export.manifests import intent_manifest
     from ewarenet.export.torchscript import save_artifact
     m = build("parallel")
-    stats = {"position_mean": m.core.frame.mean.tolist(), "position_std": m.core.frame.std.tolist()}
-    man = intent_manifest(name="intent", obs_frames=m.obs_frames, pred_frames=m.core.forecaster.pred_frames,
-                          channels=m.channels, fps=30.0, coords=m.coords, stats=stats, has_ecn=m.has_ecn,
-                          resolution=m.resolution)
-    return save_artifact(m, man, tmp, "intent")
+    return save_artifact(m, manifest_of(m), tmp, "intent")
 
 
 def main() -> None:

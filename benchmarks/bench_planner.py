@@ -25,6 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np  # noqa: E402
 from _common import print_machine  # noqa: E402
 
+from ewarenet.export.onnx import available as onnx_available  # noqa: E402
 from ewarenet.navigation import methods  # noqa: E402
 from ewarenet.navigation.world import SocialNavEnv  # noqa: E402
 
@@ -57,35 +58,27 @@ def main(argv=None) -> None:
     if args.quick:
         args.people, args.steps = [5], 6
     print_machine(f"OMP_NUM_THREADS={os.environ['OMP_NUM_THREADS']}")
-    models, body = {"constant_velocity": None}, {}
+    models, body = {"constant_velocity": ("constant_velocity", None)}, {}
     if args.artifact:
         from ewarenet.navigation.intent import IntentModel
-        models["intent (intent.pt)"] = IntentModel(args.artifact, fps=30.0)
+        models["intent (intent.pt)"] = ("intent", IntentModel(args.artifact, fps=30.0))
         twin = Path(args.artifact).with_suffix(".onnx")
-        if twin.is_file() and _onnxruntime():
-            models["intent (intent.onnx)"] = IntentModel(str(twin), fps=30.0)
+        if twin.is_file() and onnx_available():
+            models["intent (intent.onnx)"] = ("intent", IntentModel(str(twin), fps=30.0))
         else:
             print(f"(no ONNX Runtime row: {twin.name} {'not beside the artifact' if not twin.is_file() else 'needs the onnx extra'})")
         body = {"body": {"library": str(Path(args.artifact).parent / "gait_library.npz"), "fps": 30.0,
-                         "window": models["intent (intent.pt)"].window}}
+                         "window": models["intent (intent.pt)"][1].window}}
     print(f"{'method':<22} {'safety':<7} {'N':>3} {'seen':>5} {'median ms':>10} {'p90 ms':>8}")
     for n in args.people:
         env = SocialNavEnv(args.scenario, crowd={"n": n}, **body)
-        for label, model in models.items():
+        for label, (method, model) in models.items():
             for on in (False, True):
-                spec = methods.load_method(label.split()[0], {"safety": on})
+                spec = methods.load_method(method, {"safety": on})
                 planner = methods.build(spec, model, env.scenario)
                 ms, seen = time_planner(env, planner, args.steps, args.seed)
                 print(f"{label:<22} {str(on):<7} {n:>3} {seen:>5.1f} {np.median(ms):>10.1f} {np.percentile(ms, 90):>8.1f}",
                       flush=True)
-
-
-def _onnxruntime() -> bool:
-    try:
-        import onnxruntime  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 if __name__ == "__main__":

@@ -47,14 +47,14 @@ def checkpoint(run_dir: Path, man: dict) -> Path:
     return ckpt
 
 
-def largest_difference(old: Path, new: Path, t_obs: int, channels: int, emotion: bool) -> float:
+def largest_difference(old: Path, new: Path, t_obs: int, channels: int) -> float:
     a, _ = load_artifact(old)
     b, _ = load_artifact(new)
     g = torch.Generator().manual_seed(0)
     x = torch.randn(50, t_obs, 16, channels, generator=g) * 0.3 + torch.tensor([1.0, 0.0, 2.0][:channels])
+    extra = (torch.full((50, 4), 0.25),) if old.stem == "forecaster" else ()    # forecaster.pt takes emotion
     with torch.inference_mode():
-        ya, yb = (a(x), b(x)) if emotion or old.stem != "forecaster" else \
-            (a(x, torch.full((50, 4), 0.25)), b(x, torch.full((50, 4), 0.25)))
+        ya, yb = a(x, *extra), b(x, *extra)
     ya = ya if isinstance(ya, tuple) else (ya,)
     yb = yb if isinstance(yb, tuple) else (yb,)
     return max(float((p - q).abs().max()) for p, q in zip(ya, yb))
@@ -83,7 +83,7 @@ def main() -> None:
         record = export_emotion(task.net, out / "ecn" / "export", fps=ecn_man.get("fps"),
                                 extra={k: ecn_man[k] for k in IDENTITY if k in ecn_man}, onnx=not args.no_onnx)
         ecn_path = str(record["path"])
-        print(f"ecn.pt: max |new - old| {largest_difference(old / 'ecn.pt', record['path'], intent['T_obs'], intent['C'], True):.3g}")
+        print(f"ecn.pt: max |new - old| {largest_difference(old / 'ecn.pt', record['path'], intent['T_obs'], intent['C']):.3g}")
     task = ForecastTask.load_from_checkpoint(str(checkpoint(run, intent)), map_location="cpu").eval()
     hp = task.hparams
     extra = {"model": intent.get("model", dict(hp.net)), **{k: intent[k] for k in IDENTITY if k in intent}}
@@ -92,7 +92,7 @@ def main() -> None:
                               coords=intent["coords"], fps=intent["fps"], stats=intent["normalisation"], extra=extra,
                               onnx=not args.no_onnx)
     for name in ("intent", "forecaster"):
-        d = largest_difference(old / f"{name}.pt", paths[name], intent["T_obs"], intent["C"], name == "intent")
+        d = largest_difference(old / f"{name}.pt", paths[name], intent["T_obs"], intent["C"])
         print(f"{name}.pt: max |new - old| {d:.3g}")
     print(f"written: {out}")
 

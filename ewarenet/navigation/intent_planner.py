@@ -46,6 +46,8 @@ predictions, emotion-free ``C_i``), ``constant_velocity`` (``ConstantVelocityPre
 """
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 
 from ewarenet.navigation import safety
@@ -164,7 +166,9 @@ class IntentPlanner:
         self._scenario, self._field, self._field_goal = s, None, None
         self.memory = TrackMemory(self._memory, s.lidar.fov_deg, s.lidar.range, self.person_radius, self.margin_growth)
         self.steps = 0
-        self._trail, self._detour, self._detour_until = [], None, -1.0
+        # the robot's positions over the last stall_time (a full deque spans it)
+        self._trail = deque(maxlen=max(2, int(round(self.stall_time / self.dt)) + 1))
+        self._detour, self._detour_until = None, -1.0
         if hasattr(self.predictor, "reset"):
             self.predictor.reset(env)
 
@@ -253,11 +257,15 @@ class IntentPlanner:
     def _goal_field(self, goal) -> GoalField:
         if self._field is None or not np.allclose(goal, self._field_goal):
             s = self._scenario
-            pts = np.concatenate([np.reshape(s.arena, (2, 2)), np.concatenate([np.asarray(o) for o in s.obstacles])])
-            bounds = (*(pts.min(axis=0) - 1.5), *(pts.max(axis=0) + 1.5))
-            self._field = GoalField(goal, s.obstacles, bounds, self.radius + 0.05, self.field_resolution)
+            self._field = GoalField(goal, s.obstacles, self._field_bounds(), self.radius + 0.05, self.field_resolution)
             self._field_goal = goal.copy()
         return self._field
+
+    def _field_bounds(self, *points) -> tuple:
+        """A goal field's grid: the arena, the obstacles and ``points`` (K, 2), 1.5 m around."""
+        s = self._scenario
+        pts = np.concatenate([np.reshape(s.arena, (2, 2)), *[np.asarray(o) for o in s.obstacles], *points])
+        return (*(pts.min(axis=0) - 1.5), *(pts.max(axis=0) + 1.5))
 
     def _detour_field(self, observation: dict, info: dict) -> GoalField | None:
         """The way to the goal around the static map *and* the people standing still, while the robot
@@ -273,9 +281,7 @@ class IntentPlanner:
         now = self.steps * self.dt
         xy = np.asarray(info["robot_xy"], float)
         self._trail.append(xy.copy())
-        keep = max(2, int(round(self.stall_time / self.dt)) + 1)
-        del self._trail[:-keep]
-        stalled = (self.stall_time > 0 and len(self._trail) == keep
+        stalled = (self.stall_time > 0 and len(self._trail) == self._trail.maxlen
                    and np.hypot(*(self._trail[-1] - self._trail[0])) < 0.05)
         if stalled:
             self._detour_until = now + self.detour_hold
@@ -296,15 +302,11 @@ class IntentPlanner:
         people = xy + np.stack([c * local[:, 0] - s * local[:, 1], s * local[:, 0] + c * local[:, 1]], -1)
         key = (tuple(np.round(np.asarray(info["goal_xy"], float), 2)), tuple(np.round(people, 1).ravel()))
         if self._detour is None or self._detour[0] != key:
-            sc = self._scenario
-            pts = [np.reshape(sc.arena, (2, 2)), people] + [np.asarray(o) for o in sc.obstacles]
-            pts = np.concatenate(pts)
-            bounds = (*(pts.min(axis=0) - 1.5), *(pts.max(axis=0) + 1.5))
             # the robot's centre kept out of the hard clearance (less 5 cm: a robot stalled right at its
             # edge must not find its own cell blocked)
             clearance = np.full(len(people), self.radius + self.person_radius + self.people_margin - 0.05)
-            field = GoalField(np.asarray(info["goal_xy"], float), sc.obstacles, bounds, self.radius + 0.05,
-                              max(self.field_resolution, 0.1), discs=(people, clearance))
+            field = GoalField(np.asarray(info["goal_xy"], float), self._scenario.obstacles, self._field_bounds(people),
+                              self.radius + 0.05, max(self.field_resolution, 0.1), discs=(people, clearance))
             self._detour = (key, field)
         return self._detour[1]
 
